@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.25)
+project(dfcont VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# A missing dependency stops configure with the Debian package that provides it.
+macro(dfcont_require pkg apt)
+  find_package(${pkg} ${ARGN} QUIET)
+  if(NOT ${pkg}_FOUND)
+    message(FATAL_ERROR "dfcont needs ${pkg}: install the Debian package '${apt}' (apt-get install ${apt})")
+  endif()
+endmacro()
+
+dfcont_require(Eigen3 libeigen3-dev NO_MODULE)
+dfcont_require(SUNDIALS libsundials-dev)
+dfcont_require(Boost libboost-program-options-dev COMPONENTS program_options)
+dfcont_require(GTest libgtest-dev)
+dfcont_require(benchmark libbenchmark-dev)
+find_package(PkgConfig QUIET)
+if(NOT PkgConfig_FOUND)
+  message(FATAL_ERROR "dfcont needs pkg-config: install the Debian package 'pkg-config'")
+endif()
+pkg_check_modules(IPOPT QUIET IMPORTED_TARGET ipopt)
+if(NOT IPOPT_FOUND)
+  message(FATAL_ERROR "dfcont needs Ipopt: install the Debian package 'coinor-libipopt-dev'")
+endif()
+
+set(DFCONT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+
+file(GLOB_RECURSE DFCONT_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+list(FILTER DFCONT_SOURCES EXCLUDE REGEX "src/cli/main.cpp$")
+add_library(dfcont STATIC ${DFCONT_SOURCES})
+target_include_directories(dfcont PUBLIC include)
+target_compile_options(dfcont PRIVATE ${DFCONT_WARNINGS})
+target_compile_definitions(dfcont PUBLIC DFCONT_VERSION="${PROJECT_VERSION}"
+  DFCONT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(dfcont PUBLIC Eigen3::Eigen Boost::program_options
+  SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
+  SUNDIALS::sunlinsoldense_shared PkgConfig::IPOPT)
+
+add_executable(dfcont_cli src/cli/main.cpp)
+set_target_properties(dfcont_cli PROPERTIES OUTPUT_NAME dfcont)
+target_compile_options(dfcont_cli PRIVATE ${DFCONT_WARNINGS})
+target_link_libraries(dfcont_cli PRIVATE dfcont)
+
+enable_testing()
+add_subdirectory(tests)
+add_subdirectory(bench)

@@ -1,0 +1,88 @@
+#pragma once
+// A nonlinear element: its exact law (used by time integration) and its
+// describing functions (used by the quasi-linear problems). Closed forms
+// override the DF methods; every element also has the numeric path in
+// numeric_df.hpp, against which the closed forms are tested.
+//
+// Conventions (df-reference.md section 1): for z = B + A sin(wt) the output is
+// approximated by  mean + Re-part of gain:  N_p (z - B) + (N_q / w) zdot,
+// gain = N_p + j N_q.  For Gaussian z ~ N(m, sigma^2), zdot ~ N(0, sigma_dot^2):
+// f ~ mean + k (z - m) + c zdot.
+#include <complex>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace dfcont::elements {
+
+using cplx = std::complex<double>;
+
+struct BiasSineDF {
+  double mean = 0.0;  // mean output
+  cplx gain;          // gain on the sinusoidal part
+};
+
+struct GaussianDF {
+  double mean = 0.0;  // mean output E[f]
+  double k = 0.0;     // gain on z - m
+  double c = 0.0;     // gain on zdot
+};
+
+class Element {
+ public:
+  explicit Element(std::string name) : name_(std::move(name)) {}
+  virtual ~Element() = default;
+  Element(const Element&) = delete;
+  Element& operator=(const Element&) = delete;
+
+  virtual std::string kind() const = 0;
+  const std::string& name() const { return name_; }
+  std::string label() const { return "element '" + name_ + "' (" + kind() + ")"; }
+
+  // ---- exact law
+  virtual bool uses_position() const { return true; }
+  virtual bool uses_rate() const { return false; }
+  // Rate-independent hysteresis carried by internal states (play operator).
+  virtual int state_size() const { return 0; }
+  // Output for input z, rate zdot and internal state s (state_size() values).
+  virtual double force(double z, double zdot, const double* s = nullptr) const = 0;
+  // Moves the internal state to follow the input to z (exact for monotone input between calls).
+  virtual void advance(double /*z*/, double* /*s*/) const {}
+  // Rate of the internal state for an ODE integrator (between switching events).
+  virtual void state_rate(double /*z*/, double /*zdot*/, const double* /*s*/, double* /*ds*/) const {}
+  // Internal state of a cycle centred at z_center, before any slip.
+  virtual void reset(double /*z_center*/, double* /*s*/) const {}
+  // Values of z (and of zdot) where the law is not smooth: quadrature breakpoints.
+  virtual std::vector<double> kinks() const { return {}; }
+  virtual std::vector<double> rate_kinks() const { return {}; }
+  // Amplitudes where the SIDF is not smooth (narrow-band quadrature breakpoints).
+  virtual std::vector<double> amplitude_kinks() const;
+  // Gain on z of the small-amplitude linear part (clearances open, sliders stuck,
+  // Coulomb friction removed): the element's contribution to the linear model.
+  virtual double linear_gain() const = 0;
+
+  // ---- describing functions; defaults are the numeric path
+  virtual bool closed_form() const { return false; }
+  // Sinusoidal input z = A sin(wt).
+  virtual cplx sidf(double A, double w) const;
+  // Bias plus sinusoid z = B + A sin(wt).
+  virtual BiasSineDF didf(double B, double A, double w) const;
+  // Gaussian input.
+  virtual GaussianDF ridf(double m, double sigma, double sigma_dot) const;
+
+  // Output samples over one settled cycle of a periodic sampled input.
+  void steady_cycle(std::span<const double> z, std::span<const double> zdot, std::span<double> out) const;
+
+ protected:
+  // Argument checks shared by the DF entry points.
+  void check_sine(double B, double A, double w) const;
+  void check_gauss(double m, double sigma, double sigma_dot) const;
+
+ private:
+  std::string name_;
+};
+
+using ElementPtr = std::shared_ptr<const Element>;
+
+}  // namespace dfcont::elements

@@ -1,0 +1,21 @@
+#pragma once
+// One exception type for every user-facing failure: the message names the
+// file / element / key and the offending value, so the CLI can print it as is.
+#include <stdexcept>
+#include <string>
+#include <sstream>
+
+namespace dfcont {
+
+class Error : public std::runtime_error {
+ public:
+  explicit Error(const std::string& what) : std::runtime_error(what) {}
+};
+
+// Shortest round-trip text of a number, for messages.
+std::string fmt(double v);
+
+// Throws unless v is finite: `who` names the owner (element, file, key).
+void require_finite(double v, const std::string& who, const std::string& name);
+
+}  // namespace dfcont

@@ -1,0 +1,47 @@
+#pragma once
+// Case files: INI read with Boost.Program_options' config-file parser. Keys are
+// "section.key"; --set overrides take "section.key=value" or "key=value" when
+// unambiguous. Consumers take the keys they know; finish() rejects the rest, so
+// a misspelt key is an error, never silently ignored.
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace dfcont::io {
+
+class CaseConfig {
+ public:
+  // `path` may be empty (overrides only). Errors name the file, key and value.
+  CaseConfig(const std::string& path, const std::vector<std::string>& overrides);
+
+  const std::string& path() const { return path_; }
+  std::string where() const;  // "case file X" or "command line"
+  std::string dir() const;    // directory of the case file, for relative data paths
+
+  bool has(const std::string& key) const;
+  double num(const std::string& key, std::optional<double> def = std::nullopt);
+  int integer(const std::string& key, std::optional<int> def = std::nullopt);
+  std::string text(const std::string& key, std::optional<std::string> def = std::nullopt);
+  bool flag(const std::string& key, std::optional<bool> def = std::nullopt);
+  std::vector<double> list(const std::string& key, std::optional<std::vector<double>> def = std::nullopt);
+  // Section names starting with prefix, in file order ("element." -> "element.flange", ...).
+  std::vector<std::string> sections(const std::string& prefix) const;
+  // Takes every key of a section: key -> value.
+  std::map<std::string, std::string> take_section(const std::string& section);
+  // Throws if any key of the file or any override was not taken.
+  void finish() const;
+
+ private:
+  std::optional<std::string> lookup(const std::string& key);
+  std::string path_;
+  std::vector<std::string> order_;                 // keys in file order
+  std::map<std::string, std::string> values_;      // file values after full-key overrides
+  std::map<std::string, std::string> bare_;        // "key=value" overrides not in the file
+  std::map<std::string, std::string> bare_taken_;  // bare key -> full key that took it
+  std::set<std::string> taken_;
+  std::set<std::string> overridden_;
+};
+
+}  // namespace dfcont::io

@@ -1,0 +1,56 @@
+#include <boost/program_options.hpp>
+#include <exception>
+#include <iostream>
+
+#include "dfcont/cli/commands.hpp"
+#include "dfcont/error.hpp"
+
+namespace dfcont::cli {
+
+const std::vector<Command>& commands() {
+  static const std::vector<Command> list = {
+      {"df", "tabulate an element's describing functions (SIDF, bias, Gaussian) to CSV + SVG", run_df},
+  };
+  return list;
+}
+
+namespace {
+void usage(std::ostream& os) {
+  os << "dfcont " << DFCONT_VERSION
+     << " - describing-function analysis of nonlinear rail-vehicle dynamics\n\n"
+        "usage: dfcont COMMAND [options]   (dfcont COMMAND --help for its options)\n\ncommands:\n";
+  for (const auto& c : commands()) os << "  " << c.name << std::string(10 - c.name.size(), ' ') << c.summary << "\n";
+  os << "\noptions:\n  --help     this text\n  --version  print the version\n";
+}
+}  // namespace
+
+int dispatch(const std::vector<std::string>& args) {
+  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
+    usage(args.empty() ? std::cerr : std::cout);
+    return args.empty() ? 2 : 0;
+  }
+  if (args[0] == "--version") {
+    std::cout << "dfcont " << DFCONT_VERSION << "\n";
+    return 0;
+  }
+  for (const auto& c : commands()) {
+    if (c.name != args[0]) continue;
+    try {
+      return c.run(std::vector<std::string>(args.begin() + 1, args.end()));
+    } catch (const dfcont::Error& e) {
+      std::cerr << "dfcont " << c.name << ": error: " << e.what() << "\n";
+      return 2;
+    } catch (const boost::program_options::error& e) {
+      std::cerr << "dfcont " << c.name << ": error: " << e.what() << " (see dfcont " << c.name << " --help)\n";
+      return 2;
+    } catch (const std::exception& e) {
+      std::cerr << "dfcont " << c.name << ": internal error: " << e.what() << "\n";
+      return 3;
+    }
+  }
+  std::cerr << "dfcont: unknown command '" << args[0] << "'\n\n";
+  usage(std::cerr);
+  return 2;
+}
+
+}  // namespace dfcont::cli

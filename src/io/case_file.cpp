@@ -1,0 +1,185 @@
+#include "dfcont/io/case_file.hpp"
+
+#include <algorithm>
+#include <boost/program_options.hpp>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "dfcont/error.hpp"
+
+namespace dfcont::io {
+
+namespace po = boost::program_options;
+
+namespace {
+std::string key_name(const std::string& full) {
+  const auto dot = full.rfind('.');
+  return dot == std::string::npos ? full : full.substr(dot + 1);
+}
+std::string section_of(const std::string& full) {
+  const auto dot = full.rfind('.');
+  return dot == std::string::npos ? "" : full.substr(0, dot);
+}
+}  // namespace
+
+CaseConfig::CaseConfig(const std::string& path, const std::vector<std::string>& overrides) : path_(path) {
+  if (!path.empty()) {
+    std::ifstream in(path);
+    if (!in) throw Error("case file " + path + ": cannot open");
+    po::parsed_options parsed(nullptr);
+    try {
+      parsed = po::parse_config_file(in, po::options_description(), true);
+    } catch (const po::error& e) {
+      throw Error("case file " + path + ": " + e.what());
+    }
+    for (const auto& o : parsed.options) {
+      const std::string value = o.value.empty() ? "" : o.value.front();
+      if (values_.count(o.string_key)) throw Error("case file " + path + ": key '" + o.string_key + "' is given twice");
+      if (o.string_key.find('.') == std::string::npos)
+        throw Error("case file " + path + ": key '" + o.string_key + "' is outside any [section]");
+      values_[o.string_key] = value;
+      order_.push_back(o.string_key);
+    }
+  }
+  for (const auto& ov : overrides) {
+    const auto eq = ov.find('=');
+    if (eq == std::string::npos || eq == 0) throw Error("--set '" + ov + "': expected key=value");
+    const std::string key = ov.substr(0, eq), value = ov.substr(eq + 1);
+    if (key.find('.') != std::string::npos) {
+      values_[key] = value;  // a full key not in the file is checked by finish()
+      if (std::find(order_.begin(), order_.end(), key) == order_.end()) order_.push_back(key);
+      overridden_.insert(key);
+      continue;
+    }
+    std::vector<std::string> matches;
+    for (const auto& k : order_)
+      if (key_name(k) == key) matches.push_back(k);
+    if (matches.size() > 1) {
+      std::string list;
+      for (const auto& m : matches) list += (list.empty() ? "" : ", ") + m;
+      throw Error("--set " + key + ": ambiguous, matches " + list + " (use section.key)");
+    }
+    if (matches.size() == 1) {
+      values_[matches[0]] = value;
+      overridden_.insert(matches[0]);
+    } else {
+      bare_[key] = value;
+    }
+  }
+}
+
+std::string CaseConfig::where() const { return path_.empty() ? "command line" : "case file " + path_; }
+
+std::string CaseConfig::dir() const {
+  if (path_.empty()) return "";
+  return std::filesystem::path(path_).parent_path().string();
+}
+
+std::optional<std::string> CaseConfig::lookup(const std::string& key) {
+  taken_.insert(key);
+  auto it = values_.find(key);
+  if (it != values_.end()) return it->second;
+  const std::string bare = key_name(key);
+  auto b = bare_.find(bare);
+  if (b == bare_.end()) return std::nullopt;
+  auto prev = bare_taken_.find(bare);
+  if (prev != bare_taken_.end() && prev->second != key)
+    throw Error("--set " + bare + ": ambiguous, matches " + prev->second + " and " + key + " (use section.key)");
+  bare_taken_[bare] = key;
+  return b->second;
+}
+
+bool CaseConfig::has(const std::string& key) const {
+  return values_.count(key) || bare_.count(key_name(key));
+}
+
+double CaseConfig::num(const std::string& key, std::optional<double> def) {
+  const auto v = lookup(key);
+  if (!v) {
+    if (def) return *def;
+    throw Error(where() + ": missing key '" + key + "'");
+  }
+  char* end = nullptr;
+  const double d = std::strtod(v->c_str(), &end);
+  while (end && (*end == ' ' || *end == '\t')) ++end;
+  if (v->empty() || *end != '\0') throw Error(where() + ": key '" + key + "' = '" + *v + "' is not a number");
+  if (!std::isfinite(d)) throw Error(where() + ": key '" + key + "' = '" + *v + "' is not a finite number");
+  return d;
+}
+
+int CaseConfig::integer(const std::string& key, std::optional<int> def) {
+  const double d = num(key, def ? std::optional<double>(*def) : std::nullopt);
+  if (d != std::floor(d) || std::fabs(d) > 1e9)
+    throw Error(where() + ": key '" + key + "' = " + fmt(d) + " must be a whole number");
+  return static_cast<int>(d);
+}
+
+std::string CaseConfig::text(const std::string& key, std::optional<std::string> def) {
+  const auto v = lookup(key);
+  if (v) return *v;
+  if (def) return *def;
+  throw Error(where() + ": missing key '" + key + "'");
+}
+
+bool CaseConfig::flag(const std::string& key, std::optional<bool> def) {
+  const auto v = lookup(key);
+  if (!v) {
+    if (def) return *def;
+    throw Error(where() + ": missing key '" + key + "'");
+  }
+  if (*v == "true" || *v == "yes" || *v == "1" || *v == "on") return true;
+  if (*v == "false" || *v == "no" || *v == "0" || *v == "off") return false;
+  throw Error(where() + ": key '" + key + "' = '" + *v + "' must be true or false");
+}
+
+std::vector<double> CaseConfig::list(const std::string& key, std::optional<std::vector<double>> def) {
+  const auto v = lookup(key);
+  if (!v) {
+    if (def) return *def;
+    throw Error(where() + ": missing key '" + key + "'");
+  }
+  std::vector<double> out;
+  std::stringstream ss(*v);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const double d = std::strtod(item.c_str(), &end);
+    while (end && *end == ' ') ++end;
+    if (item.find_first_not_of(' ') == std::string::npos || *end != '\0' || !std::isfinite(d))
+      throw Error(where() + ": key '" + key + "' = '" + *v + "': item '" + item + "' is not a finite number");
+    out.push_back(d);
+  }
+  return out;
+}
+
+std::vector<std::string> CaseConfig::sections(const std::string& prefix) const {
+  std::vector<std::string> out;
+  for (const auto& k : order_) {
+    const std::string s = section_of(k);
+    if (s.rfind(prefix, 0) == 0 && std::find(out.begin(), out.end(), s) == out.end()) out.push_back(s);
+  }
+  return out;
+}
+
+std::map<std::string, std::string> CaseConfig::take_section(const std::string& section) {
+  std::map<std::string, std::string> out;
+  for (const auto& k : order_)
+    if (section_of(k) == section) {
+      taken_.insert(k);
+      out[key_name(k)] = values_.at(k);
+    }
+  return out;
+}
+
+void CaseConfig::finish() const {
+  for (const auto& k : order_)
+    if (!taken_.count(k))
+      throw Error(where() + ": unknown key '" + k + "'" + (overridden_.count(k) ? " (from --set)" : ""));
+  for (const auto& [k, v] : bare_)
+    if (!bare_taken_.count(k)) throw Error("--set " + k + "=" + v + ": unknown key");
+}
+
+}  // namespace dfcont::io

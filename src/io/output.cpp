@@ -1,0 +1,127 @@
+#include "dfcont/io/output.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "dfcont/error.hpp"
+
+namespace dfcont::io {
+
+namespace fs = std::filesystem;
+
+void write_atomic(const std::string& path, const std::string& content) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw Error(path + ": cannot open for writing");
+    out << content;
+    out.flush();
+    if (!out) throw Error(path + ": write failed");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp);
+    throw Error(path + ": cannot rename temporary file: " + ec.message());
+  }
+}
+
+void ensure_dir(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) throw Error(dir + ": cannot create output directory" + (ec ? ": " + ec.message() : ""));
+}
+
+namespace {
+std::string number(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return fmt(v);
+}
+}  // namespace
+
+Csv::Csv(std::vector<std::string> header, std::vector<std::string> comments) : width_(header.size()) {
+  for (const auto& c : comments) body_ += "# " + c + "\n";
+  for (std::size_t i = 0; i < header.size(); ++i) body_ += (i ? "," : "") + header[i];
+  body_ += "\n";
+}
+
+Csv& Csv::row(const std::vector<double>& values) { return row({}, values); }
+
+Csv& Csv::row(const std::vector<std::string>& text, const std::vector<double>& values) {
+  if (text.size() + values.size() != width_) throw Error("internal: CSV row width does not match its header");
+  std::string line;
+  for (const auto& t : text) line += (line.empty() ? "" : ",") + t;
+  for (std::size_t i = 0; i < values.size(); ++i) line += (text.empty() && i == 0 ? "" : ",") + number(values[i]);
+  body_ += line + "\n";
+  return *this;
+}
+
+std::string Csv::str() const { return body_; }
+
+Json& Json::set(const std::string& key, Json value) {
+  auto& obj = std::get<Object>(v_);
+  for (auto& [k, v] : obj)
+    if (k == key) {
+      v = std::move(value);
+      return *this;
+    }
+  obj.emplace_back(key, std::move(value));
+  return *this;
+}
+
+Json& Json::push(Json value) {
+  std::get<Array>(v_).push_back(std::move(value));
+  return *this;
+}
+
+namespace {
+std::string quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\', out += c;
+    else if (c == '\n') out += "\\n";
+    else if (static_cast<unsigned char>(c) < 0x20) out += ' ';
+    else out += c;
+  }
+  return out + "\"";
+}
+}  // namespace
+
+void Json::dump_to(std::string& out, int indent, int depth) const {
+  const std::string pad(static_cast<std::size_t>(indent * (depth + 1)), ' ');
+  const std::string end_pad(static_cast<std::size_t>(indent * depth), ' ');
+  if (std::holds_alternative<std::nullptr_t>(v_)) out += "null";
+  else if (auto* d = std::get_if<double>(&v_)) out += std::isfinite(*d) ? fmt(*d) : "null";
+  else if (auto* b = std::get_if<bool>(&v_)) out += *b ? "true" : "false";
+  else if (auto* s = std::get_if<std::string>(&v_)) out += quote(*s);
+  else if (auto* o = std::get_if<Object>(&v_)) {
+    if (o->empty()) { out += "{}"; return; }
+    out += "{\n";
+    for (std::size_t i = 0; i < o->size(); ++i) {
+      out += pad + quote((*o)[i].first) + ": ";
+      (*o)[i].second.dump_to(out, indent, depth + 1);
+      out += i + 1 < o->size() ? ",\n" : "\n";
+    }
+    out += end_pad + "}";
+  } else if (auto* a = std::get_if<Array>(&v_)) {
+    if (a->empty()) { out += "[]"; return; }
+    out += "[\n";
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      out += pad;
+      (*a)[i].dump_to(out, indent, depth + 1);
+      out += i + 1 < a->size() ? ",\n" : "\n";
+    }
+    out += end_pad + "]";
+  }
+}
+
+std::string Json::dump(int indent) const {
+  std::string out;
+  dump_to(out, indent, 0);
+  return out + "\n";
+}
+
+}  // namespace dfcont::io

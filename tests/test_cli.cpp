@@ -1,0 +1,76 @@
+// The CLI as a user runs it: exit codes, files written, messages on bad input.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "dfcont/io/table.hpp"
+#include "test_util.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+int run(const std::string& args, std::string* err = nullptr) {
+  const std::string errfile = (fs::temp_directory_path() / "dfcont_cli_err.txt").string();
+  const int rc = std::system((std::string(DFCONT_CLI) + " " + args + " >/dev/null 2>" + errfile).c_str());
+  if (err) {
+    std::ifstream in(errfile);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    *err = ss.str();
+  }
+  return WEXITSTATUS(rc);
+}
+}  // namespace
+
+TEST(Cli, HelpAndVersion) {
+  EXPECT_EQ(run("--help"), 0);
+  EXPECT_EQ(run("--version"), 0);
+  EXPECT_EQ(run("df --help"), 0);
+  EXPECT_EQ(run("df --list"), 0);
+  std::string err;
+  EXPECT_EQ(run("nosuch", &err), 2);
+  EXPECT_NE(err.find("unknown command 'nosuch'"), std::string::npos);
+}
+
+TEST(Cli, DfWritesCsvAndSvgForEveryElement) {
+  for (const char* kind : {"deadband", "hardening", "stop", "saturation", "coulomb", "spring_coulomb", "jenkins",
+                           "cubic", "one_sided", "tabulated", "wheelrail"}) {
+    const fs::path out = fs::temp_directory_path() / (std::string("dfcont_df_") + kind);
+    fs::remove_all(out);
+    ASSERT_EQ(run(std::string("df ") + kind + " --quiet --points 40 --out " + out.string()), 0) << kind;
+    const auto t = dfcont::io::read_table((out / "df.csv").string());
+    EXPECT_EQ(t.column("amplitude").size(), 40u) << kind;
+    // The CSV carries both paths; they agree (hysteretic: simulated cycle, 1e-6).
+    const auto& p = t.column("gain_in_phase");
+    const auto& q = t.column("gain_quadrature");
+    const auto& n = t.column("numeric_in_phase");
+    for (std::size_t i = 0; i < p.size(); ++i)
+      EXPECT_TRUE(dfcont::test::near_rel(p[i], n[i], 1e-6, std::hypot(p[i], q[i]) + 1e-300)) << kind << " row " << i;
+    EXPECT_TRUE(fs::file_size(out / "df.svg") > 1000) << kind;
+  }
+}
+
+TEST(Cli, DfExampleFromTheIssue) {
+  // dfcont df deadband --set K=3 --set delta=1 tabulates K[1 - f*(delta/A)]: at A = 2 it is 1.173006656867.
+  const fs::path out = fs::temp_directory_path() / "dfcont_df_example";
+  ASSERT_EQ(run("df deadband --set K=3 --set delta=1 --amin 1 --amax 3 --points 3 --quiet --out " + out.string()), 0);
+  const auto t = dfcont::io::read_table((out / "df.csv").string());
+  EXPECT_TRUE(dfcont::test::near_rel(t.column("gain_in_phase")[1], 1.173006656867, 1e-12));
+}
+
+TEST(Cli, DfBadInput) {
+  std::string err;
+  EXPECT_EQ(run("df deadband --set K=-1", &err), 2);
+  EXPECT_NE(err.find("'K' = -1"), std::string::npos) << err;
+  EXPECT_EQ(run("df deadband --set delta=nan", &err), 2);
+  EXPECT_NE(err.find("'delta'"), std::string::npos) << err;
+  EXPECT_EQ(run("df deadband --set Q=1", &err), 2);
+  EXPECT_NE(err.find("unknown parameter 'Q'"), std::string::npos) << err;
+  EXPECT_EQ(run("df deadband --amin 2 --amax 1", &err), 2);
+  EXPECT_EQ(run("df deadband --bogus", &err), 2);
+  EXPECT_EQ(run("df nosuch", &err), 2);
+  EXPECT_NE(err.find("unknown element kind"), std::string::npos) << err;
+  EXPECT_EQ(run("df tabulated --set file=" + std::string(DFCONT_TEST_DATA) + "/nonmonotone.csv", &err), 2);
+  EXPECT_NE(err.find("not strictly increasing"), std::string::npos) << err;
+}

@@ -1,0 +1,102 @@
+// Tabulated laws and wheel/rail constraint functions: the numeric path against
+// closed forms of profiles whose DF is known (df-reference.md section 7).
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include "dfcont/elements/numeric_df.hpp"
+#include "dfcont/elements/tabulated.hpp"
+#include "test_util.hpp"
+
+using namespace dfcont::elements;
+using dfcont::test::make;
+using dfcont::test::near_rel;
+using dfcont::test::throws_with;
+
+namespace {
+// Kinked profile dr/2 = l0 y (|y| <= d), slope lf beyond, tabulated exactly (knots at the kinks).
+std::string write_kinked(double l0, double lf, double d, double ymax) {
+  const std::string path = (std::filesystem::temp_directory_path() / "dfcont_kinked.csv").string();
+  std::ofstream out(path);
+  out << "y,dr,ddelta,phi\n";
+  for (double y : {-ymax, -d, 0.0, d, ymax}) {
+    const double u = std::fabs(y), s = y < 0 ? -1 : 1;
+    const double half = u <= d ? l0 * u : l0 * d + lf * (u - d);
+    out << y << "," << 2 * s * half << "," << 0.3 * s * half << "," << 0.01 * s * half << "\n";
+  }
+  return path;
+}
+}  // namespace
+
+TEST(Tabulated, KinkedProfileConicity) {
+  // lambda(A) = lf + (l0 - lf) f*(d/A): l0 = 0.05, lf = 1, d = 8 mm (df-reference.md section 7 table).
+  const std::string f = write_kinked(0.05, 1.0, 0.008, 0.5);
+  auto lam = make("wheelrail", {{"file", f}, {"quantity", "conicity"}, {"a", "0.75"}});
+  const struct { double A, lam; } rows[] = {{0.005, 0.05}, {0.008, 0.05}, {0.009, 0.0915259718},
+                                           {0.010, 0.1488836367}, {0.012, 0.2581469355}, {0.016, 0.4214521080}};
+  for (const auto& r : rows) EXPECT_TRUE(near_rel(lam->sidf(r.A, 1).real(), r.lam, 1e-9)) << r.A;
+  EXPECT_NEAR(lam->sidf(0.01, 1).imag(), 0.0, 1e-15);
+  // Roll-coefficient normalisation /2a: its DF is exactly lambda/a (section 7).
+  auto rc = make("wheelrail", {{"file", f}, {"quantity", "roll_coefficient"}, {"a", "0.75"}});
+  EXPECT_TRUE(near_rel(rc->sidf(0.012, 1).real() * 0.75, lam->sidf(0.012, 1).real(), 1e-13));
+  EXPECT_TRUE(near_rel(rc->sidf(0.016, 1).real(), 0.5619361440, 1e-9));
+  // Gaussian version: lf + (l0 - lf) erf(d/(sqrt2 sigma)).
+  for (double s : {0.004, 0.01, 0.03}) {
+    const double ref = 1.0 + (0.05 - 1.0) * std::erf(0.008 / (std::sqrt(2.0) * s));
+    EXPECT_TRUE(near_rel(lam->ridf(0.0, s, 1).k, ref, 1e-10)) << s;
+  }
+  std::filesystem::remove(f);
+}
+
+TEST(Tabulated, GravitationalStiffnessIsTheSumOfRollAndContactAngle) {
+  // 3-19: K_g(A) = (W/a)[a1(A) + Delta1(A)], with a1 and Delta1 from 3-16/3-17 (scaled by a).
+  const std::string f = write_kinked(0.05, 1.0, 0.008, 0.5);
+  const std::map<std::string, std::string> base = {{"file", f}, {"a", "0.75"}, {"W", "30000"}};
+  auto with = [&](const char* q) { auto p = base; p["quantity"] = q; return make("wheelrail", p); };
+  auto kg = with("gravitational"), a1 = with("roll"), d1 = with("contact_angle");
+  for (double A : {0.004, 0.009, 0.02, 0.2}) {
+    const double sum = 30000.0 / 0.75 * (a1->sidf(A, 1).real() + d1->sidf(A, 1).real());
+    EXPECT_TRUE(near_rel(kg->sidf(A, 1).real(), sum, 1e-12)) << A;
+  }
+  // Inner slope: phi = 0.01 * (dr/2) -> a1 = a * 0.01 * 0.05; ddelta/2 = 0.15 * 0.05 y -> Delta1 = a * 0.0075.
+  EXPECT_TRUE(near_rel(a1->sidf(0.004, 1).real(), 0.75 * 0.01 * 0.05, 1e-12));
+  EXPECT_TRUE(near_rel(d1->sidf(0.004, 1).real(), 0.75 * 0.15 * 0.05, 1e-12));
+  std::filesystem::remove(f);
+}
+
+TEST(Tabulated, InterpolationAndExtrapolation) {
+  Tabulated lin("t", "tabulated", {0, 1, 3}, {0, 2, 3}, Interp::linear, Extrap::linear, "inline");
+  EXPECT_DOUBLE_EQ(lin.force(0.5, 0, nullptr), 1.0);
+  EXPECT_DOUBLE_EQ(lin.force(2.0, 0, nullptr), 2.5);
+  EXPECT_DOUBLE_EQ(lin.force(5.0, 0, nullptr), 4.0);   // end slope 0.5
+  EXPECT_DOUBLE_EQ(lin.force(-1.0, 0, nullptr), -2.0);  // start slope 2
+  Tabulated con("t", "tabulated", {0, 1, 3}, {0, 2, 3}, Interp::linear, Extrap::constant, "inline");
+  EXPECT_DOUBLE_EQ(con.force(9.0, 0, nullptr), 3.0);
+  Tabulated err("t", "tabulated", {0, 1, 3}, {0, 2, 3}, Interp::linear, Extrap::error, "inline");
+  EXPECT_TRUE(throws_with([&] { err.force(3.5, 0, nullptr); }, {"3.5", "outside the table", "inline"}));
+  // PCHIP: reproduces the knots, stays monotone on monotone data (no overshoot at the step).
+  Tabulated pc("t", "tabulated", {0, 1, 2, 3, 4}, {0, 0, 1, 1, 1}, Interp::pchip, Extrap::constant, "inline");
+  for (double z = 0; z <= 4; z += 0.01) {
+    EXPECT_GE(pc.force(z, 0, nullptr), -1e-15);
+    EXPECT_LE(pc.force(z, 0, nullptr), 1 + 1e-15);
+  }
+  EXPECT_DOUBLE_EQ(pc.force(2.0, 0, nullptr), 1.0);
+  // PCHIP on a cubic-free linear ramp is exact, and its numeric SIDF equals the slope.
+  Tabulated ramp("t", "tabulated", {-2, -1, 0, 1, 2}, {-4, -2, 0, 2, 4}, Interp::pchip, Extrap::linear, "inline");
+  EXPECT_TRUE(near_rel(ramp.sidf(1.5, 1).real(), 2.0, 1e-12));
+}
+
+TEST(Tabulated, BadTables) {
+  const std::string d = DFCONT_TEST_DATA;
+  EXPECT_TRUE(throws_with([&] { make("tabulated", {{"file", d + "/nonmonotone.csv"}}); },
+                          {"nonmonotone.csv", "not strictly increasing", "row 3"}));
+  EXPECT_TRUE(throws_with([&] { make("tabulated", {{"file", d + "/empty.csv"}}); }, {"empty.csv", "empty table"}));
+  EXPECT_TRUE(throws_with([&] { make("tabulated", {{"file", d + "/notnumber.csv"}}); },
+                          {"notnumber.csv:3", "'abc'", "not a number"}));
+  EXPECT_TRUE(throws_with([&] { make("tabulated", {{"file", d + "/onerow.csv"}}); }, {"at least 2 rows"}));
+  EXPECT_TRUE(throws_with([&] { make("tabulated", {{"file", d + "/missing.csv"}}); }, {"missing.csv", "cannot open"}));
+  EXPECT_TRUE(throws_with([&] { make("tabulated", {{"file", d + "/nonmonotone.csv"}, {"f", "g"}}); },
+                          {"no column 'g'"}));
+  EXPECT_TRUE(throws_with([&] { make("tabulated", {{"interp", "spline"}}); }, {"interp", "spline"}));
+}
