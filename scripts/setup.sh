@@ -5,6 +5,6 @@ cd "$(dirname "$0")/.."
 source scripts/deps.sh
 ensure_deps
 configure_and_build
-out=out/default
-./build/dfcont df deadband --set K=1e6 --set delta=0.03 --omega 13.5 --out "$out"
-echo "dfcont: default case done; results in $out/df.csv, plot in $out/df.svg"
+out=out/wheelset_deadband
+./build/dfcont hunting cases/wheelset_deadband.ini --out "$out"
+echo "dfcont: default case done; results in $out/branch.csv and $out/summary.json, plot in $out/locus.svg"

@@ -74,3 +74,27 @@ TEST(Cli, DfBadInput) {
   EXPECT_EQ(run("df tabulated --set file=" + std::string(DFCONT_TEST_DATA) + "/nonmonotone.csv", &err), 2);
   EXPECT_NE(err.find("not strictly increasing"), std::string::npos) << err;
 }
+
+TEST(Cli, HuntingWritesBranchSummaryAndPlot) {
+  const fs::path out = fs::temp_directory_path() / "dfcont_hunting_cli";
+  fs::remove_all(out);
+  ASSERT_EQ(run("hunting " + std::string(DFCONT_SOURCE_DIR) + "/cases/wheelset_deadband.ini --quiet --out " +
+                out.string()),
+            0);
+  const auto t = dfcont::io::read_table((out / "branch.csv").string());
+  EXPECT_GT(t.column("V").size(), 50u);
+  for (const char* c : {"branch", "point", "amplitude", "frequency_hz", "amp_y_w", "phase_deg_psi_w", "stable", "residual"})
+    EXPECT_NO_THROW(t.column(c)) << c;
+  std::ifstream js(out / "summary.json");
+  std::stringstream ss;
+  ss << js.rdbuf();
+  for (const char* k : {"\"linear_critical_speed\"", "\"linear_frequency\"", "\"nonlinear_critical_speed\"",
+                        "\"folds\"", "\"branches\"", "\"stop_reason\"", "\"units\""})
+    EXPECT_NE(ss.str().find(k), std::string::npos) << k;
+  EXPECT_GT(fs::file_size(out / "locus.svg"), 2000u);
+  std::string err;
+  EXPECT_EQ(run("hunting " + std::string(DFCONT_SOURCE_DIR) + "/cases/wheelset_deadband.ini --set bogus=1", &err), 2);
+  EXPECT_NE(err.find("bogus"), std::string::npos) << err;
+  EXPECT_EQ(run("hunting /nonexistent.ini", &err), 2);
+  EXPECT_NE(err.find("/nonexistent.ini"), std::string::npos) << err;
+}

@@ -10,6 +10,7 @@ namespace dfcont::cli {
 const std::vector<Command>& commands() {
   static const std::vector<Command> list = {
       {"df", "tabulate an element's describing functions (SIDF, bias, Gaussian) to CSV + SVG", run_df},
+      {"hunting", "hunting loci: limit-cycle amplitude versus speed by continuation, folds, stability", run_hunting},
   };
   return list;
 }

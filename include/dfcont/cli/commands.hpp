@@ -16,6 +16,7 @@ struct Command {
 const std::vector<Command>& commands();
 
 int run_df(const std::vector<std::string>& args);
+int run_hunting(const std::vector<std::string>& args);
 
 // Entry point shared by main() and the CLI tests: argv without the program name.
 int dispatch(const std::vector<std::string>& args);

@@ -1,0 +1,57 @@
+// Hunting locus of wheelset_deadband: time per locus and per converged point, residual
+// evaluations and Newton iterations per point (counters), and the seed's eigenvalue method
+// at fixed amplitude for comparison of cost per point.
+#include <benchmark/benchmark.h>
+
+#include "dfcont/analysis/hunting.hpp"
+#include "dfcont/models/builtin_models.hpp"
+
+using namespace dfcont;
+
+namespace {
+struct Setup {
+  model::Model m;
+  analysis::HuntingOptions o;
+};
+Setup load() {
+  io::CaseConfig cfg(std::string(DFCONT_SOURCE_DIR) + "/cases/wheelset_deadband.ini", {});
+  model::Model m = models::build_model(cfg);
+  auto o = analysis::HuntingOptions::read(cfg, "hunting");
+  o.quiet = true;
+  cfg.finish();
+  return {std::move(m), o};
+}
+}  // namespace
+
+static void BM_HuntingLocusContinuation(benchmark::State& st) {
+  auto s = load();
+  std::size_t points = 0;
+  int evals = 0, newton = 0;
+  for (auto _ : st) {
+    const auto r = analysis::trace_hunting(s.m, s.o);
+    points = r.points.size();
+    evals = r.residual_evals;
+    newton = r.newton_total;
+    benchmark::DoNotOptimize(r.nonlinear_critical);
+  }
+  st.counters["points"] = static_cast<double>(points);
+  st.counters["us_per_point"] = benchmark::Counter(static_cast<double>(points) * st.iterations() * 1e-6,
+                                                   benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  st.counters["residuals_per_point"] = static_cast<double>(evals) / static_cast<double>(points);
+  st.counters["newton_per_point"] = static_cast<double>(newton) / static_cast<double>(points);
+}
+BENCHMARK(BM_HuntingLocusContinuation)->Unit(benchmark::kMillisecond);
+
+static void BM_EigenMethodOnePoint(benchmark::State& st) {
+  auto s = load();
+  problems::LimitCycle lc(s.m, 0);
+  const auto h = model::linear_hopf(s.m, 20, 400);
+  double w = h.w;
+  Eigen::EigenSolver<Eigen::MatrixXd> es(model::state_matrix(s.m.at(h.p), 0.0, model::linear_gains(s.m)));
+  int best = 0;
+  for (int i = 0; i < es.eigenvalues().size(); ++i)
+    if (es.eigenvalues()(i).real() > es.eigenvalues()(best).real() && es.eigenvalues()(i).imag() > 0) best = i;
+  const model::VectorXcd X = es.eigenvectors().col(best).head(2);
+  for (auto _ : st) benchmark::DoNotOptimize(problems::eigen_method(lc, 0.02, X, w, h.p, 20, 400));
+}
+BENCHMARK(BM_EigenMethodOnePoint)->Unit(benchmark::kMillisecond);

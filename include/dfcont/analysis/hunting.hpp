@@ -1,0 +1,58 @@
+#pragma once
+// Hunting loci: limit-cycle branches of the DF system versus the model parameter
+// (speed), from the linear Hopf point or from chosen amplitudes, with folds and
+// the seed's Table 4-1 stability at every point. No I/O here.
+#include <string>
+#include <vector>
+
+#include "dfcont/continuation/continuation.hpp"
+#include "dfcont/io/case_file.hpp"
+#include "dfcont/model/model.hpp"
+#include "dfcont/problems/limit_cycle.hpp"
+
+namespace dfcont::analysis {
+
+struct HuntingOptions {
+  double p_min = 1.0, p_max = 1000.0;  // parameter range (also the Hopf search range)
+  double A_max = 1.0;                  // largest reference amplitude traced
+  double A_min = 0.0;                  // smallest (0: until the branch ends)
+  std::vector<double> A_start;         // start amplitudes (empty: just above the Hopf point)
+  double p_start = 0.0;                // > 0: start at this parameter instead (A_start[0] is the guess)
+  int ref_dof = 0;
+  int max_points = 400;
+  double h0 = 0.05, hmax = 0.25, tol = 1e-12, xi = 1e-4;
+  bool quiet = false;
+  static HuntingOptions read(io::CaseConfig& cfg, const std::string& section);
+};
+
+struct LocusPoint {
+  int branch = 0;
+  continuation::VectorXd x;  // limit-cycle unknowns
+  double p = 0.0, A = 0.0, w = 0.0, residual = 0.0;
+  model::VectorXcd X;
+  problems::Stability stability;
+};
+
+struct FoldPoint {
+  double p, A, w;
+};
+
+struct BranchInfo {
+  int points = 0;
+  std::string direction, stop_reason;
+  double start_amplitude = 0.0;
+};
+
+struct HuntingResult {
+  model::HopfPoint linear;          // linear model's critical parameter and frequency
+  std::vector<LocusPoint> points;   // all converged points, branch by branch
+  std::vector<FoldPoint> folds;
+  std::vector<BranchInfo> branches;
+  double nonlinear_critical = 0.0;  // lowest parameter over all limit cycles found
+  bool any = false;
+  int residual_evals = 0, newton_total = 0;
+};
+
+HuntingResult trace_hunting(const model::Model& m, const HuntingOptions& o);
+
+}  // namespace dfcont::analysis

@@ -1,0 +1,95 @@
+#pragma once
+// One model, two faces:  M q'' + C(p) q' + K(p) q + sum_e b_e f_e(z_e) = 0,
+// z_e = c_e.q + d_e.q'. Entries are affine in p and 1/p, p being the model's
+// continuation parameter (speed V for a vehicle). From this one definition come
+// the quasi-linear DF matrices (limit cycles, forced and random response) and the
+// exact nonlinear ODE (time integration).
+#include <Eigen/Dense>
+#include <complex>
+#include <string>
+#include <vector>
+
+#include "dfcont/elements/element.hpp"
+
+namespace dfcont::model {
+
+using Eigen::MatrixXcd;
+using Eigen::MatrixXd;
+using Eigen::VectorXcd;
+using Eigen::VectorXd;
+using cplx = std::complex<double>;
+
+// c0 + cp p + cinv / p.
+struct Affine {
+  double c0 = 0.0, cp = 0.0, cinv = 0.0;
+  Affine() = default;
+  Affine(double v) : c0(v) {}
+  Affine(double a, double b, double c) : c0(a), cp(b), cinv(c) {}
+  double at(double p) const { return c0 + cp * p + (cinv != 0.0 ? cinv / p : 0.0); }
+};
+
+using AffineMatrix = std::vector<std::vector<Affine>>;
+using AffineVector = std::vector<Affine>;
+
+struct ElementTerm {
+  elements::ElementPtr element;
+  AffineVector c, d;  // input z = c.q + d.q'
+  AffineVector b;     // where the output force enters the equations
+};
+
+// Matrices of the model at one parameter value.
+struct Matrices {
+  MatrixXd M, C, K;
+  std::vector<VectorXd> c, d, b;  // per element
+};
+
+class Model {
+ public:
+  Model(std::string name, std::vector<std::string> dofs, std::string parameter, std::string units);
+  const std::string& name() const { return name_; }
+  const std::vector<std::string>& dofs() const { return dofs_; }
+  int n() const { return static_cast<int>(dofs_.size()); }
+  const std::string& parameter() const { return parameter_; }
+  const std::string& units() const { return units_; }
+  double parameter_value() const { return p0_; }
+  void set_parameter_value(double p) { p0_ = p; }
+
+  AffineMatrix M, C, K;
+  std::vector<ElementTerm> elements;
+
+  // Checks sizes, finiteness and a symmetric positive-definite mass matrix.
+  void validate() const;
+  Matrices at(double p) const;
+
+ private:
+  std::string name_, units_, parameter_;
+  std::vector<std::string> dofs_;
+  double p0_ = 0.0;
+};
+
+// Complex amplitude of each element input for q = Re(X e^{jwt}).
+VectorXcd element_inputs(const Matrices& m, const VectorXcd& X, double w);
+
+// Dynamic stiffness -w^2 M + jw C + K + sum_e N_e b_e (c_e + jw d_e)^T.
+MatrixXcd dynamic_matrix(const Matrices& m, double w, const std::vector<cplx>& gains);
+
+// First-order state matrix of the quasi-linear system with frozen gains N_e at frequency w
+// (an element's N_q/w acts as damping on its input).
+MatrixXd state_matrix(const Matrices& m, double w, const std::vector<cplx>& gains);
+
+// Gains of the small-amplitude linear model (each element's linear_gain()).
+std::vector<cplx> linear_gains(const Model& model);
+
+// Eigenvalues of a state matrix, sorted by decreasing real part.
+std::vector<cplx> eigenvalues(const MatrixXd& A);
+
+// Linear critical parameter: where the least damped eigenvalue of the linear model
+// crosses the imaginary axis, by bisection in [lo, hi] after a scan of `scan` points.
+struct HopfPoint {
+  bool found = false;
+  double p = 0.0, w = 0.0;
+  std::string why;  // when not found
+};
+HopfPoint linear_hopf(const Model& model, double lo, double hi, int scan = 64);
+
+}  // namespace dfcont::model

@@ -1,0 +1,66 @@
+#pragma once
+// Limit cycles of the SIDF quasi-linear system as a continuation problem:
+//   [-w^2 M + jw C(p) + K(p) + sum_e N_e(|Z_e|, w) b_e (c_e + jw d_e)^T] X = 0,
+// each element's DF taken at the amplitude of its own input Z_e (seed 4-11, 4-12).
+// The reference DOF carries the phase and the amplitude: X_r = A, real.
+// Unknowns x = [Re X_j, Im X_j for j != r, w, p, A].
+#include <string>
+#include <vector>
+
+#include "dfcont/continuation/continuation.hpp"
+#include "dfcont/model/model.hpp"
+
+namespace dfcont::problems {
+
+using continuation::MatrixXd;
+using continuation::VectorXd;
+using model::cplx;
+using model::VectorXcd;
+
+class LimitCycle : public continuation::Problem {
+ public:
+  LimitCycle(const model::Model& m, int ref_dof);
+  int dim() const override { return 2 * n_ + 1; }
+  void residual(const VectorXd& x, VectorXd& F) const override;
+  VectorXd scale() const override { return scale_; }
+  std::string invalid(const VectorXd& x) const override;
+
+  int iw() const { return 2 * (n_ - 1); }
+  int ip() const { return 2 * (n_ - 1) + 1; }
+  int iA() const { return 2 * (n_ - 1) + 2; }
+  VectorXcd X(const VectorXd& x) const;
+  VectorXd pack(const VectorXcd& X, double w, double p) const;  // A = |X_r| after rotating X_r real
+  std::vector<cplx> gains(const model::Matrices& mats, const VectorXcd& X, double w) const;
+  // Sets typical magnitudes from a point (used for scaling the unknowns and the equations).
+  void set_reference(const VectorXd& x);
+  const model::Model& model() const { return m_; }
+  int ref() const { return ref_; }
+
+ private:
+  const model::Model& m_;
+  int n_, ref_;
+  VectorXd scale_, row_scale_;
+};
+
+// Seed Table 4-1 verdict from perturbing the amplitude by +-xi (relative).
+struct Stability {
+  bool stable = false;
+  double re_plus = 0.0, re_minus = 0.0;  // real part of the critical eigenvalue at A(1 +- xi)
+  double other_max_re = 0.0;             // largest real part among the other eigenvalues
+  std::string verdict;                   // "stable", "unstable", "unstable (other mode)"
+};
+Stability table41_stability(const LimitCycle& lc, const VectorXd& x, double xi = 1e-4);
+
+// The seed's eigenvalue/eigenvector method (section 4.3) at a fixed amplitude A:
+// gains from the current eigenvector, parameter moved until the least damped pair
+// is undamped, eigenvector and frequency updated until consistent.
+struct EigenStart {
+  bool ok = false;
+  VectorXd x;
+  int iterations = 0;
+  std::string why;
+};
+EigenStart eigen_method(const LimitCycle& lc, double A, VectorXcd X, double w, double p, double plo, double phi,
+                        int max_iter = 200);
+
+}  // namespace dfcont::problems

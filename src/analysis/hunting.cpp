@@ -1,0 +1,143 @@
+#include "dfcont/analysis/hunting.hpp"
+
+#include <cmath>
+#include <iostream>
+
+#include "dfcont/error.hpp"
+
+namespace dfcont::analysis {
+
+using continuation::VectorXd;
+using problems::LimitCycle;
+
+HuntingOptions HuntingOptions::read(io::CaseConfig& cfg, const std::string& s) {
+  HuntingOptions o;
+  o.p_min = cfg.num(s + ".p_min");
+  o.p_max = cfg.num(s + ".p_max");
+  o.A_max = cfg.num(s + ".A_max");
+  o.A_min = cfg.num(s + ".A_min", 0.0);
+  o.A_start = cfg.list(s + ".A_start", std::vector<double>{});
+  o.p_start = cfg.num(s + ".p_start", 0.0);
+  o.ref_dof = cfg.integer(s + ".ref_dof", 0);
+  o.max_points = cfg.integer(s + ".max_points", 400);
+  o.h0 = cfg.num(s + ".h0", 0.05);
+  o.hmax = cfg.num(s + ".hmax", 0.25);
+  o.tol = cfg.num(s + ".tol", 1e-12);
+  o.xi = cfg.num(s + ".xi", 1e-4);
+  auto need = [&](bool ok, const std::string& key, double v, const char* what) {
+    if (!ok) throw Error(cfg.where() + ": key '" + s + "." + key + "' = " + fmt(v) + " " + what);
+  };
+  need(o.p_min > 0, "p_min", o.p_min, "must be > 0");
+  need(o.p_max > o.p_min, "p_max", o.p_max, "must exceed p_min");
+  need(o.A_max > 0, "A_max", o.A_max, "must be > 0");
+  need(o.A_min >= 0 && o.A_min < o.A_max, "A_min", o.A_min, "must be in [0, A_max)");
+  for (double a : o.A_start) need(a > 0 && a < o.A_max, "A_start", a, "must be in (0, A_max)");
+  need(o.p_start == 0.0 || (o.p_start >= o.p_min && o.p_start <= o.p_max), "p_start", o.p_start,
+       "must lie in [p_min, p_max]");
+  need(o.p_start == 0.0 || o.A_start.size() == 1, "p_start", o.p_start, "needs exactly one A_start (the guess)");
+  need(o.max_points >= 2, "max_points", o.max_points, "must be >= 2");
+  need(o.tol > 0 && o.tol < 1e-3, "tol", o.tol, "must be in (0, 1e-3)");
+  need(o.xi > 0 && o.xi < 0.1, "xi", o.xi, "must be in (0, 0.1)");
+  return o;
+}
+
+namespace {
+
+// Least damped eigenvector of the linear model at parameter p (position part).
+model::VectorXcd linear_mode(const model::Model& m, double p, double* w) {
+  const auto g = model::linear_gains(m);
+  Eigen::EigenSolver<Eigen::MatrixXd> es(model::state_matrix(m.at(p), 0.0, g));
+  int best = -1;
+  for (int i = 0; i < es.eigenvalues().size(); ++i)
+    if (es.eigenvalues()(i).imag() > 0 && (best < 0 || es.eigenvalues()(i).real() > es.eigenvalues()(best).real()))
+      best = i;
+  if (best < 0) throw Error("model '" + m.name() + "': the linear model has no oscillatory mode at " +
+                            m.parameter() + " = " + fmt(p));
+  *w = es.eigenvalues()(best).imag();
+  return es.eigenvectors().col(best).head(m.n());
+}
+
+}  // namespace
+
+HuntingResult trace_hunting(const model::Model& m, const HuntingOptions& o) {
+  HuntingResult r;
+  if (o.ref_dof < 0 || o.ref_dof >= m.n())
+    throw Error("hunting: ref_dof = " + std::to_string(o.ref_dof) + " is not a DOF of model '" + m.name() + "'");
+  r.linear = model::linear_hopf(m, o.p_min, o.p_max);
+  std::vector<double> starts = o.A_start;
+  if (starts.empty()) {
+    if (!r.linear.found) throw Error("hunting: " + r.linear.why + " and no start amplitude (A_start) was given");
+    starts.push_back(1e-3 * o.A_max);
+  }
+  LimitCycle lc(m, o.ref_dof);
+  const double p_guess = r.linear.found ? r.linear.p : 0.5 * (o.p_min + o.p_max);
+  double w_guess = 0.0;
+  const model::VectorXcd X_guess = linear_mode(m, p_guess, &w_guess);
+  int branch_id = 0;
+  for (double A0 : starts) {
+    // Start at a fixed amplitude (the seed's eigenvalue method gives the point), or at a fixed
+    // parameter with the linear mode as the guess (loci flat in amplitude, e.g. Rayleigh).
+    const bool at_p = o.p_start > 0.0;
+    problems::EigenStart es;
+    if (at_p) {
+      double w0 = 0.0;
+      const model::VectorXcd X0 = linear_mode(m, o.p_start, &w0);
+      es.ok = true;
+      es.x = lc.pack(X0 * (A0 / std::abs(X0(o.ref_dof))), w0, o.p_start);
+    } else {
+      es = problems::eigen_method(lc, A0, X_guess, w_guess, p_guess, o.p_min, o.p_max);
+    }
+    if (!es.ok) {
+      r.branches.push_back({0, "start", "no limit cycle found at A = " + fmt(A0) + ": " + es.why, A0});
+      continue;
+    }
+    lc.set_reference(es.x);
+    continuation::Options co;
+    co.h0 = o.h0;
+    co.hmax = o.hmax;
+    co.tol = o.tol;
+    co.max_points = o.max_points;
+    co.fold_index = lc.ip();
+    co.bounds = {{lc.ip(), o.p_min, o.p_max, m.parameter()}, {lc.iA(), o.A_min, o.A_max, "amplitude"}};
+    for (int dir : {+1, -1}) {
+      VectorXd d = VectorXd::Zero(lc.dim());
+      d(at_p ? lc.ip() : lc.iA()) = dir;
+      const continuation::Branch b = continuation::trace(lc, es.x, d, co, at_p ? lc.ip() : lc.iA());
+      r.residual_evals += b.residual_evals;
+      r.newton_total += b.newton_total;
+      BranchInfo info{static_cast<int>(b.points.size()), std::string(dir > 0 ? "increasing " : "decreasing ") + (at_p ? m.parameter() : "amplitude"),
+                      b.stop_reason, A0};
+      // The start point is shared by both directions: keep it once.
+      const std::size_t first = dir > 0 ? 0 : 1;
+      if (b.points.empty()) info.stop_reason = "start point: " + b.stop_reason;
+      for (std::size_t i = first; i < b.points.size(); ++i) {
+        const auto& pt = b.points[i];
+        LocusPoint lp;
+        lp.branch = branch_id;
+        lp.x = pt.x;
+        lp.p = pt.x(lc.ip());
+        lp.A = pt.x(lc.iA());
+        lp.w = pt.x(lc.iw());
+        lp.residual = pt.residual;
+        lp.X = lc.X(pt.x);
+        lp.stability = problems::table41_stability(lc, pt.x, o.xi);
+        r.points.push_back(lp);
+      }
+      for (const auto& sp : b.specials)
+        if (sp.kind == "fold") r.folds.push_back({sp.point.x(lc.ip()), sp.point.x(lc.iA()), sp.point.x(lc.iw())});
+      r.branches.push_back(info);
+      if (!o.quiet)
+        std::cerr << "hunting: branch " << branch_id << " (" << info.direction << " from A = " << A0 << "): "
+                  << info.points << " points, " << b.specials.size() << " special points; " << b.stop_reason << "\n";
+      ++branch_id;
+    }
+  }
+  for (const auto& p : r.points) {
+    if (!r.any || p.p < r.nonlinear_critical) r.nonlinear_critical = p.p;
+    r.any = true;
+  }
+  for (const auto& f : r.folds) r.nonlinear_critical = std::min(r.nonlinear_critical, f.p);
+  return r;
+}
+
+}  // namespace dfcont::analysis

@@ -1,0 +1,132 @@
+// dfcont hunting CASE: hunting loci (limit-cycle amplitude versus speed) by continuation.
+#include <boost/program_options.hpp>
+#include <cmath>
+#include <iostream>
+#include <numbers>
+
+#include "dfcont/analysis/hunting.hpp"
+#include "dfcont/cli/commands.hpp"
+#include "dfcont/error.hpp"
+#include "dfcont/io/output.hpp"
+#include "dfcont/io/svg_plot.hpp"
+#include "dfcont/models/builtin_models.hpp"
+
+namespace dfcont::cli {
+
+namespace po = boost::program_options;
+using std::numbers::pi;
+
+namespace {
+
+std::string default_out(const std::string& case_path) {
+  std::string stem = case_path.substr(case_path.find_last_of('/') + 1);
+  stem = stem.substr(0, stem.find_last_of('.'));
+  return "out/" + stem;
+}
+
+void write_branch_csv(const std::string& path, const model::Model& m, const analysis::HuntingResult& r) {
+  std::vector<std::string> head = {"branch", "point", m.parameter(), "amplitude", "frequency_hz", "omega"};
+  for (const auto& d : m.dofs()) head.push_back("amp_" + d), head.push_back("phase_deg_" + d);
+  head.insert(head.end(), {"stable", "re_lambda_plus", "re_lambda_minus", "residual"});
+  io::Csv csv(head, {"dfcont hunting: model " + m.name() + "; units: " + m.units(),
+                     "amplitude = reference DOF amplitude; phases relative to it; stable per seed Table 4-1"});
+  int idx = 0, last = -1;
+  for (const auto& p : r.points) {
+    if (p.branch != last) idx = 0, last = p.branch;
+    std::vector<double> v = {double(p.branch), double(idx++), p.p, p.A, p.w / (2 * pi), p.w};
+    for (int j = 0; j < m.n(); ++j) v.push_back(std::abs(p.X(j))), v.push_back(std::arg(p.X(j)) * 180 / pi);
+    v.insert(v.end(), {p.stability.stable ? 1.0 : 0.0, p.stability.re_plus, p.stability.re_minus, p.residual});
+    csv.row(v);
+  }
+  io::write_atomic(path, csv.str());
+}
+
+io::Json summary_json(const model::Model& m, const analysis::HuntingResult& r) {
+  io::Json j = io::Json::object();
+  j.set("model", m.name()).set("parameter", m.parameter()).set("units", m.units());
+  j.set("linear_critical_speed", r.linear.found ? io::Json(r.linear.p) : io::Json());
+  j.set("linear_frequency", r.linear.found ? io::Json(r.linear.w / (2 * pi)) : io::Json());
+  j.set("linear_frequency_units", "Hz");
+  if (!r.linear.found) j.set("linear_note", r.linear.why);
+  j.set("nonlinear_critical_speed", r.any ? io::Json(r.nonlinear_critical) : io::Json());
+  io::Json folds = io::Json::array();
+  for (const auto& f : r.folds)
+    folds.push(io::Json::object().set("speed", f.p).set("amplitude", f.A).set("frequency", f.w / (2 * pi)));
+  j.set("folds", folds);
+  io::Json br = io::Json::array();
+  for (const auto& b : r.branches)
+    br.push(io::Json::object().set("points", b.points).set("direction", b.direction).set("start_amplitude",
+                                                                                         b.start_amplitude).set(
+        "stop_reason", b.stop_reason));
+  j.set("branches", br);
+  j.set("points", r.points.size()).set("newton_iterations", r.newton_total).set("residual_evaluations",
+                                                                                r.residual_evals);
+  return j;
+}
+
+std::string locus_svg(const model::Model& m, const analysis::HuntingResult& r) {
+  io::SvgPlot plot("Hunting locus: " + m.name(), m.parameter() + " (" + m.units() + ")",
+                   "limit-cycle amplitude of " + m.dofs()[0]);
+  // Split each branch into runs of equal stability: stable solid, unstable dashed.
+  bool labelled_s = false, labelled_u = false;
+  for (std::size_t i = 0; i < r.points.size();) {
+    io::Series s;
+    const bool st = r.points[i].stability.stable;
+    const int br = r.points[i].branch;
+    s.color = st ? io::palette(0) : io::palette(1);
+    s.dashed = !st;
+    if (i > 0 && r.points[i - 1].branch == br) s.x.push_back(r.points[i - 1].p), s.y.push_back(r.points[i - 1].A);
+    while (i < r.points.size() && r.points[i].branch == br && r.points[i].stability.stable == st) {
+      s.x.push_back(r.points[i].p);
+      s.y.push_back(r.points[i].A);
+      ++i;
+    }
+    if (st && !labelled_s) s.label = "stable limit cycle", labelled_s = true;
+    if (!st && !labelled_u) s.label = "unstable limit cycle", labelled_u = true;
+    plot.add(s);
+  }
+  for (const auto& f : r.folds) plot.mark({f.p, f.A, "fold"});
+  if (r.linear.found) plot.mark({r.linear.p, 0.0, "linear critical"});
+  return plot.str();
+}
+
+}  // namespace
+
+int run_hunting(const std::vector<std::string>& args) {
+  po::options_description opts("dfcont hunting CASE [options]");
+  std::vector<std::string> sets;
+  std::string case_path, out_dir;
+  opts.add_options()("help", "this text")("set", po::value(&sets)->composing(),
+                                          "override a case key: section.key=value or key=value")(
+      "out", po::value(&out_dir), "output directory (default out/CASE)")("quiet", "no progress on stderr");
+  po::options_description hidden;
+  hidden.add_options()("case", po::value(&case_path));
+  po::positional_options_description pos;
+  pos.add("case", 1);
+  po::options_description all;
+  all.add(opts).add(hidden);
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
+  po::notify(vm);
+  if (vm.count("help")) {
+    std::cout << opts << "\nWrites DIR/branch.csv, DIR/summary.json and DIR/locus.svg.\n"
+                         "Example: dfcont hunting cases/wheelset_deadband.ini --set V_max=250\n";
+    return 0;
+  }
+  if (case_path.empty()) throw Error("no CASE file given (see dfcont hunting --help)");
+  io::CaseConfig cfg(case_path, sets);
+  const model::Model m = models::build_model(cfg);
+  analysis::HuntingOptions o = analysis::HuntingOptions::read(cfg, "hunting");
+  o.quiet = vm.count("quiet") > 0;
+  cfg.finish();
+  if (out_dir.empty()) out_dir = default_out(case_path);
+  const analysis::HuntingResult r = analysis::trace_hunting(m, o);
+  io::ensure_dir(out_dir);
+  write_branch_csv(out_dir + "/branch.csv", m, r);
+  io::write_atomic(out_dir + "/summary.json", summary_json(m, r).dump());
+  io::write_atomic(out_dir + "/locus.svg", locus_svg(m, r));
+  std::cout << "wrote " << out_dir << "/branch.csv, summary.json and locus.svg (" << r.points.size() << " points)\n";
+  return r.any ? 0 : 1;
+}
+
+}  // namespace dfcont::cli

@@ -1,0 +1,143 @@
+#include "dfcont/model/model.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "dfcont/error.hpp"
+
+namespace dfcont::model {
+
+Model::Model(std::string name, std::vector<std::string> dofs, std::string parameter, std::string units)
+    : name_(std::move(name)), units_(std::move(units)), parameter_(std::move(parameter)), dofs_(std::move(dofs)) {
+  const std::size_t n = dofs_.size();
+  M.assign(n, AffineVector(n));
+  C.assign(n, AffineVector(n));
+  K.assign(n, AffineVector(n));
+}
+
+namespace {
+MatrixXd eval(const AffineMatrix& a, double p) {
+  const int n = static_cast<int>(a.size());
+  MatrixXd m(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) m(i, j) = a[i][j].at(p);
+  return m;
+}
+VectorXd eval(const AffineVector& a, double p) {
+  VectorXd v(static_cast<int>(a.size()));
+  for (int i = 0; i < v.size(); ++i) v(i) = a[i].at(p);
+  return v;
+}
+}  // namespace
+
+void Model::validate() const {
+  const std::size_t n = dofs_.size();
+  if (n == 0) throw Error("model '" + name_ + "': no degrees of freedom");
+  for (const auto& e : elements) {
+    if (e.c.size() != n || e.d.size() != n || e.b.size() != n)
+      throw Error("model '" + name_ + "': " + e.element->label() + " has input/output vectors of the wrong size");
+  }
+  const Matrices m = at(p0_);
+  auto finite = [&](const MatrixXd& a, const char* what) {
+    for (int i = 0; i < a.rows(); ++i)
+      for (int j = 0; j < a.cols(); ++j)
+        if (!std::isfinite(a(i, j)))
+          throw Error("model '" + name_ + "': " + what + "(" + std::to_string(i + 1) + "," + std::to_string(j + 1) +
+                      ") = " + fmt(a(i, j)) + " is not finite at " + parameter_ + " = " + fmt(p0_));
+  };
+  finite(m.M, "M");
+  finite(m.C, "C");
+  finite(m.K, "K");
+  for (int i = 0; i < m.M.rows(); ++i)
+    if (!(m.M(i, i) > 0.0))
+      throw Error("model '" + name_ + "': mass M(" + std::to_string(i + 1) + "," + std::to_string(i + 1) + ") = " +
+                  fmt(m.M(i, i)) + " for '" + dofs_[static_cast<std::size_t>(i)] + "' must be > 0");
+  if ((m.M - m.M.transpose()).norm() > 1e-12 * m.M.norm())
+    throw Error("model '" + name_ + "': mass matrix is not symmetric");
+  Eigen::LLT<MatrixXd> llt(m.M);
+  if (llt.info() != Eigen::Success) throw Error("model '" + name_ + "': mass matrix is not positive definite");
+}
+
+Matrices Model::at(double p) const {
+  Matrices m{eval(M, p), eval(C, p), eval(K, p), {}, {}, {}};
+  for (const auto& e : elements) {
+    m.c.push_back(eval(e.c, p));
+    m.d.push_back(eval(e.d, p));
+    m.b.push_back(eval(e.b, p));
+  }
+  return m;
+}
+
+VectorXcd element_inputs(const Matrices& m, const VectorXcd& X, double w) {
+  VectorXcd z(static_cast<int>(m.c.size()));
+  for (std::size_t e = 0; e < m.c.size(); ++e)
+    z(static_cast<int>(e)) = m.c[e].cast<cplx>().dot(X) + cplx(0.0, w) * m.d[e].cast<cplx>().dot(X);
+  return z;
+}
+
+MatrixXcd dynamic_matrix(const Matrices& m, double w, const std::vector<cplx>& gains) {
+  MatrixXcd D = (-w * w * m.M + m.K).cast<cplx>() + cplx(0.0, w) * m.C.cast<cplx>();
+  for (std::size_t e = 0; e < gains.size(); ++e) {
+    const VectorXcd row = m.c[e].cast<cplx>() + cplx(0.0, w) * m.d[e].cast<cplx>();
+    D += gains[e] * m.b[e].cast<cplx>() * row.transpose();
+  }
+  return D;
+}
+
+MatrixXd state_matrix(const Matrices& m, double w, const std::vector<cplx>& gains) {
+  // Element output N_p z + (N_q/w) z', z = c.q + d.q', enters as mass, damping and stiffness.
+  MatrixXd Me = m.M, Ce = m.C, Ke = m.K;
+  for (std::size_t e = 0; e < gains.size(); ++e) {
+    const double np = gains[e].real(), nqw = w > 0.0 ? gains[e].imag() / w : 0.0;
+    Me += nqw * m.b[e] * m.d[e].transpose();
+    Ce += np * m.b[e] * m.d[e].transpose() + nqw * m.b[e] * m.c[e].transpose();
+    Ke += np * m.b[e] * m.c[e].transpose();
+  }
+  const int n = static_cast<int>(m.M.rows());
+  MatrixXd A = MatrixXd::Zero(2 * n, 2 * n);
+  Eigen::PartialPivLU<MatrixXd> lu(Me);
+  A.topRightCorner(n, n).setIdentity();
+  A.bottomLeftCorner(n, n) = -lu.solve(Ke);
+  A.bottomRightCorner(n, n) = -lu.solve(Ce);
+  return A;
+}
+
+std::vector<cplx> linear_gains(const Model& model) {
+  std::vector<cplx> g;
+  for (const auto& e : model.elements) g.emplace_back(e.element->linear_gain(), 0.0);
+  return g;
+}
+
+std::vector<cplx> eigenvalues(const MatrixXd& A) {
+  Eigen::EigenSolver<MatrixXd> es(A, false);
+  std::vector<cplx> v(es.eigenvalues().data(), es.eigenvalues().data() + es.eigenvalues().size());
+  std::sort(v.begin(), v.end(), [](cplx a, cplx b) { return a.real() != b.real() ? a.real() > b.real() : a.imag() > b.imag(); });
+  return v;
+}
+
+HopfPoint linear_hopf(const Model& model, double lo, double hi, int scan) {
+  const auto gains = linear_gains(model);
+  auto least = [&](double p) { return eigenvalues(state_matrix(model.at(p), 0.0, gains)).front(); };
+  double prev_p = lo, prev_re = least(lo).real();
+  for (int i = 1; i <= scan; ++i) {
+    const double p = lo + (hi - lo) * i / scan;
+    const double re = least(p).real();
+    if ((prev_re < 0.0) != (re < 0.0)) {
+      double a = prev_p, b = p, fa = prev_re;
+      for (int it = 0; it < 200 && b - a > 1e-13 * std::fabs(b); ++it) {
+        const double mid = 0.5 * (a + b), fm = least(mid).real();
+        if ((fm < 0.0) == (fa < 0.0)) a = mid, fa = fm;
+        else b = mid;
+      }
+      const double pc = 0.5 * (a + b);
+      return {true, pc, std::fabs(least(pc).imag()), ""};
+    }
+    prev_p = p;
+    prev_re = re;
+  }
+  return {false, 0.0, 0.0,
+          "the linear model has no eigenvalue crossing the imaginary axis for " + model.parameter() + " in [" +
+              fmt(lo) + ", " + fmt(hi) + "]"};
+}
+
+}  // namespace dfcont::model

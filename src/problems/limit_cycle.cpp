@@ -1,0 +1,185 @@
+#include "dfcont/problems/limit_cycle.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "dfcont/error.hpp"
+
+namespace dfcont::problems {
+
+LimitCycle::LimitCycle(const model::Model& m, int ref_dof) : m_(m), n_(m.n()), ref_(ref_dof) {
+  if (ref_ < 0 || ref_ >= n_) throw Error("limit cycle: reference DOF index out of range");
+  scale_ = VectorXd::Ones(dim());
+  row_scale_ = VectorXd::Ones(n_);
+}
+
+VectorXcd LimitCycle::X(const VectorXd& x) const {
+  VectorXcd X(n_);
+  int k = 0;
+  for (int j = 0; j < n_; ++j) {
+    if (j == ref_) {
+      X(j) = x(iA());
+      continue;
+    }
+    X(j) = cplx(x(2 * k), x(2 * k + 1));
+    ++k;
+  }
+  return X;
+}
+
+VectorXd LimitCycle::pack(const VectorXcd& Xin, double w, double p) const {
+  const cplx rot = std::abs(Xin(ref_)) > 0 ? std::conj(Xin(ref_)) / std::abs(Xin(ref_)) : cplx(1.0);
+  const VectorXcd X = Xin * rot;
+  VectorXd x(dim());
+  int k = 0;
+  for (int j = 0; j < n_; ++j) {
+    if (j == ref_) continue;
+    x(2 * k) = X(j).real();
+    x(2 * k + 1) = X(j).imag();
+    ++k;
+  }
+  x(iw()) = w;
+  x(ip()) = p;
+  x(iA()) = std::abs(X(ref_));
+  return x;
+}
+
+std::vector<cplx> LimitCycle::gains(const model::Matrices& mats, const VectorXcd& X, double w) const {
+  const VectorXcd z = model::element_inputs(mats, X, w);
+  std::vector<cplx> g(m_.elements.size());
+  for (std::size_t e = 0; e < g.size(); ++e) g[e] = m_.elements[e].element->sidf(std::abs(z(static_cast<int>(e))), w);
+  return g;
+}
+
+void LimitCycle::residual(const VectorXd& x, VectorXd& F) const {
+  const double w = x(iw()), p = x(ip()), A = x(iA());
+  const VectorXcd Xv = X(x);
+  const model::Matrices mats = m_.at(p);
+  const VectorXcd r = model::dynamic_matrix(mats, w, gains(mats, Xv, w)) * Xv;
+  F.resize(2 * n_);
+  for (int i = 0; i < n_; ++i) {
+    const double s = row_scale_(i) * std::max(std::fabs(scale_(iA())), 1e-300);
+    F(2 * i) = r(i).real() / s;
+    F(2 * i + 1) = r(i).imag() / s;
+  }
+  (void)A;
+}
+
+std::string LimitCycle::invalid(const VectorXd& x) const {
+  if (!(x(iA()) > 0.0)) return "amplitude reached zero";
+  if (!(x(iw()) > 0.0)) return "frequency reached zero";
+  if (!(x(ip()) > 0.0)) return m_.parameter() + " reached zero";
+  return {};
+}
+
+void LimitCycle::set_reference(const VectorXd& x) {
+  const VectorXcd Xv = X(x);
+  const double A = std::fabs(x(iA()));
+  int k = 0;
+  for (int j = 0; j < n_; ++j) {
+    if (j == ref_) continue;
+    const double mag = std::max(std::abs(Xv(j)), 1e-6 * A);
+    scale_(2 * k) = scale_(2 * k + 1) = mag;
+    ++k;
+  }
+  scale_(iw()) = std::fabs(x(iw()));
+  scale_(ip()) = std::fabs(x(ip()));
+  scale_(iA()) = A;
+  // Equation rows in units of the linear dynamic stiffness times the DOF amplitudes.
+  const model::Matrices mats = m_.at(x(ip()));
+  const double w = x(iw());
+  for (int i = 0; i < n_; ++i) {
+    double s = 0.0;
+    for (int j = 0; j < n_; ++j)
+      s += (std::fabs(mats.K(i, j)) + w * std::fabs(mats.C(i, j)) + w * w * std::fabs(mats.M(i, j))) *
+           std::abs(Xv(j)) / std::max(A, 1e-300);
+    row_scale_(i) = s > 0.0 ? s : 1.0;
+  }
+}
+
+namespace {
+// Eigenvalue of the quasi-linear state matrix closest to j*w, and the largest real part of the others.
+std::pair<cplx, double> critical(const LimitCycle& lc, const model::Matrices& mats, double w,
+                                 const std::vector<cplx>& g) {
+  const auto ev = model::eigenvalues(model::state_matrix(mats, w, g));
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < ev.size(); ++i)
+    if (std::abs(ev[i] - cplx(0, w)) < std::abs(ev[best] - cplx(0, w))) best = i;
+  double other = -1e300;
+  for (std::size_t i = 0; i < ev.size(); ++i) {
+    if (i == best || std::abs(ev[i] - std::conj(ev[best])) < 1e-9 * (1 + std::abs(ev[best]))) continue;
+    other = std::max(other, ev[i].real());
+  }
+  (void)lc;
+  return {ev[best], other};
+}
+}  // namespace
+
+Stability table41_stability(const LimitCycle& lc, const VectorXd& x, double xi) {
+  const double w = x(lc.iw());
+  const model::Matrices mats = lc.model().at(x(lc.ip()));
+  const VectorXcd X = lc.X(x);
+  Stability s;
+  s.re_plus = critical(lc, mats, w, lc.gains(mats, X * (1 + xi), w)).first.real();
+  s.re_minus = critical(lc, mats, w, lc.gains(mats, X * (1 - xi), w)).first.real();
+  s.other_max_re = critical(lc, mats, w, lc.gains(mats, X, w)).second;
+  const bool cycle_stable = s.re_plus < 0.0 && s.re_minus > 0.0;
+  s.stable = cycle_stable && s.other_max_re < 0.0;
+  s.verdict = s.stable ? "stable" : (cycle_stable ? "unstable (other mode)" : "unstable");
+  return s;
+}
+
+EigenStart eigen_method(const LimitCycle& lc, double A, VectorXcd X, double w, double p, double plo, double phi,
+                        int max_iter) {
+  EigenStart r;
+  const int n = lc.model().n(), ref = lc.ref();
+  auto least = [&](double pp, const std::vector<cplx>& g, double ww, Eigen::VectorXcd* vec) {
+    const model::Matrices mats = lc.model().at(pp);
+    Eigen::EigenSolver<MatrixXd> es(model::state_matrix(mats, ww, g), vec != nullptr);
+    int best = -1;
+    for (int i = 0; i < es.eigenvalues().size(); ++i) {
+      if (es.eigenvalues()(i).imag() <= 0.0) continue;
+      if (best < 0 || es.eigenvalues()(i).real() > es.eigenvalues()(best).real()) best = i;
+    }
+    if (best < 0) return cplx(std::nan(""), 0.0);
+    if (vec) *vec = es.eigenvectors().col(best).head(n);
+    return es.eigenvalues()(best);
+  };
+  X *= A / std::abs(X(ref));
+  for (int it = 0; it < max_iter; ++it) {
+    const std::vector<cplx> g = lc.gains(lc.model().at(p), X, w);
+    // Move the parameter until the least damped pair is undamped (bisection after a bracket scan).
+    double a = plo, b = phi, fa = least(a, g, w, nullptr).real(), fb = least(b, g, w, nullptr).real();
+    if (!std::isfinite(fa) || !std::isfinite(fb) || (fa < 0) == (fb < 0)) {
+      r.why = "no parameter in [" + fmt(plo) + ", " + fmt(phi) + "] makes the least damped mode undamped at A = " +
+              fmt(A);
+      return r;
+    }
+    for (int k = 0; k < 100 && b - a > 1e-12 * std::fabs(b); ++k) {
+      const double mid = 0.5 * (a + b), fm = least(mid, g, w, nullptr).real();
+      if ((fm < 0) == (fa < 0)) a = mid, fa = fm;
+      else b = mid;
+    }
+    const double pn = 0.5 * (a + b);
+    Eigen::VectorXcd v;
+    const cplx lam = least(pn, g, w, &v);
+    VectorXcd Xn = v * (A / std::abs(v(ref)));
+    Xn *= std::conj(Xn(ref)) / std::abs(Xn(ref));
+    const double change = (Xn - X).norm() / X.norm() + std::fabs(lam.imag() - w) / w + std::fabs(pn - p) / p;
+    X = 0.5 * (X + Xn);  // relaxation: the DF gains depend on X
+    X *= A / std::abs(X(ref));
+    w = 0.5 * (w + lam.imag());
+    p = pn;
+    r.iterations = it + 1;
+    if (change < 1e-9) {
+      r.ok = true;
+      r.x = lc.pack(X, w, p);
+      return r;
+    }
+  }
+  r.why = "eigenvalue/eigenvector iteration did not settle in " + std::to_string(max_iter) + " iterations";
+  r.x = lc.pack(X, w, p);
+  return r;
+}
+
+}  // namespace dfcont::problems
