@@ -52,10 +52,17 @@ Csv& Csv::row(const std::vector<double>& values) { return row({}, values); }
 
 Csv& Csv::row(const std::vector<std::string>& text, const std::vector<double>& values) {
   if (text.size() + values.size() != width_) throw Error("internal: CSV row width does not match its header");
-  std::string line;
-  for (const auto& t : text) line += (line.empty() ? "" : ",") + t;
-  for (std::size_t i = 0; i < values.size(); ++i) line += (text.empty() && i == 0 ? "" : ",") + number(values[i]);
-  body_ += line + "\n";
+  std::string line;  // appended piecewise: GCC 12 warns falsely (-Wrestrict) on "," + string temporaries
+  for (const auto& t : text) {
+    if (!line.empty()) line += ',';
+    line += t;
+  }
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (!(text.empty() && i == 0)) line += ',';
+    line += number(values[i]);
+  }
+  body_ += line;
+  body_ += '\n';
   return *this;
 }
 
