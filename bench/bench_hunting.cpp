@@ -9,17 +9,10 @@
 using namespace dfcont;
 
 namespace {
-struct Setup {
-  model::Model m;
-  analysis::HuntingOptions o;
-};
-Setup load() {
-  io::CaseConfig cfg(std::string(DFCONT_SOURCE_DIR) + "/cases/wheelset_deadband.ini", {});
-  model::Model m = models::build_model(cfg);
-  auto o = analysis::HuntingOptions::read(cfg, "hunting");
-  o.quiet = true;
-  cfg.finish();
-  return {std::move(m), o};
+analysis::HuntingCase load() {
+  auto hc = analysis::load_hunting_case(std::string(DFCONT_SOURCE_DIR) + "/cases/wheelset_deadband.ini");
+  hc.options.quiet = true;
+  return hc;
 }
 }  // namespace
 
@@ -28,7 +21,7 @@ static void BM_HuntingLocusContinuation(benchmark::State& st) {
   std::size_t points = 0;
   int evals = 0, newton = 0;
   for (auto _ : st) {
-    const auto r = analysis::trace_hunting(s.m, s.o);
+    const auto r = analysis::trace_hunting(s.model, s.options);
     points = r.points.size();
     evals = r.residual_evals;
     newton = r.newton_total;
@@ -44,10 +37,10 @@ BENCHMARK(BM_HuntingLocusContinuation)->Unit(benchmark::kMillisecond);
 
 static void BM_EigenMethodOnePoint(benchmark::State& st) {
   auto s = load();
-  problems::LimitCycle lc(s.m, 0);
-  const auto h = model::linear_hopf(s.m, 20, 400);
+  problems::LimitCycle lc(s.model, 0);
+  const auto h = model::linear_hopf(s.model, 20, 400);
   double w = h.w;
-  Eigen::EigenSolver<Eigen::MatrixXd> es(model::state_matrix(s.m.at(h.p), 0.0, model::linear_gains(s.m)));
+  Eigen::EigenSolver<Eigen::MatrixXd> es(model::state_matrix(s.model.at(h.p), 0.0, model::linear_gains(s.model)));
   int best = 0;
   for (int i = 0; i < es.eigenvalues().size(); ++i)
     if (es.eigenvalues()(i).real() > es.eigenvalues()(best).real() && es.eigenvalues()(i).imag() > 0) best = i;

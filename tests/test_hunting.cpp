@@ -14,17 +14,10 @@ using Eigen::VectorXd;
 namespace {
 std::string case_path(const std::string& name) { return std::string(DFCONT_SOURCE_DIR) + "/cases/" + name; }
 
-struct Loaded {
-  model::Model m;
-  analysis::HuntingOptions o;
-};
-Loaded load(const std::string& name, std::vector<std::string> sets = {}) {
-  io::CaseConfig cfg(case_path(name), sets);
-  model::Model m = models::build_model(cfg);
-  auto o = analysis::HuntingOptions::read(cfg, "hunting");
-  o.quiet = true;
-  cfg.finish();
-  return {std::move(m), o};
+analysis::HuntingCase load(const std::string& name, std::vector<std::string> sets = {}) {
+  auto hc = analysis::load_hunting_case(case_path(name), sets);
+  hc.options.quiet = true;
+  return hc;
 }
 }  // namespace
 
@@ -32,7 +25,7 @@ TEST(Hunting, RayleighAmplitudeAndFrequencyForEveryZeta) {
   // Seed 3-48: the DF limit cycle has y' amplitude sqrt(4/(3 alpha)) and w = 1 for every zeta.
   for (double alpha : {1.0, 0.5}) {
     auto L = load("rayleigh.ini", {"alpha=" + fmt(alpha), "A_start=1.3"});
-    const auto r = analysis::trace_hunting(L.m, L.o);
+    const auto r = analysis::trace_hunting(L.model, L.options);
     ASSERT_GT(r.points.size(), 20u);
     for (const auto& p : r.points) {
       EXPECT_NEAR(p.w, 1.0, 1e-10) << p.p;
@@ -47,7 +40,7 @@ TEST(Hunting, RayleighTable41Rates) {
   // df-reference.md section 14: zeta = 0.1, alpha = 1: Re lambda at A/A* = 1.01 is -0.00201,
   // at 0.99 +0.00199 (so d Re lambda / dA < 0: stable).
   auto L = load("rayleigh.ini");
-  problems::LimitCycle lc(L.m, 0);
+  problems::LimitCycle lc(L.model, 0);
   const double As = std::sqrt(4.0 / 3.0);
   VectorXd x(3);
   x << 1.0, 0.1, As;
@@ -61,9 +54,9 @@ TEST(Hunting, TimeReversedRayleighIsUnstable) {
   // y'' + 2 zeta (1 - alpha y'^2) y' + y = 0 has an unstable cycle of the same amplitude (section 14):
   // the same model at negative weight, built here by flipping the signs of C and b.
   auto L = load("rayleigh.ini");
-  L.m.C[0][0] = model::Affine(0, 2, 0);
-  L.m.elements[0].b[0] = model::Affine(0, -2, 0);
-  problems::LimitCycle lc(L.m, 0);
+  L.model.C[0][0] = model::Affine(0, 2, 0);
+  L.model.elements[0].b[0] = model::Affine(0, -2, 0);
+  problems::LimitCycle lc(L.model, 0);
   VectorXd x(3);
   x << 1.0, 0.1, std::sqrt(4.0 / 3.0);
   EXPECT_FALSE(problems::table41_stability(lc, x).stable);
@@ -73,7 +66,7 @@ TEST(Hunting, WheelsetLinearCriticalSpeedTable21) {
   // Issue 3 / seed Table 2-1: slider stuck, no friction, flange open: 126.3 ft/s at 2.15 Hz
   // (Klingel wavelength 58.8 ft).
   auto L = load("wheelset_deadband.ini");
-  const auto h = model::linear_hopf(L.m, 20, 400);
+  const auto h = model::linear_hopf(L.model, 20, 400);
   ASSERT_TRUE(h.found);
   EXPECT_NEAR(h.p, 126.3, 0.05);
   EXPECT_NEAR(h.w / (2 * M_PI), 2.15, 0.005);
@@ -83,7 +76,7 @@ TEST(Hunting, WheelsetLinearCriticalSpeedTable21) {
 TEST(Hunting, WheelsetLocusFoldsAndStabilityChangeTogether) {
   for (const char* name : {"wheelset_deadband.ini", "wheelset_deadband_sec422.ini", "wheelset_geometry.ini"}) {
     auto L = load(name);
-    const auto r = analysis::trace_hunting(L.m, L.o);
+    const auto r = analysis::trace_hunting(L.model, L.options);
     ASSERT_TRUE(r.any) << name;
     ASSERT_FALSE(r.folds.empty()) << name;
     double amax = 0;
@@ -91,7 +84,7 @@ TEST(Hunting, WheelsetLocusFoldsAndStabilityChangeTogether) {
       EXPECT_LE(p.residual, 1e-12) << name;  // every reported point converged
       amax = std::max(amax, p.A);
     }
-    EXPECT_GE(amax, 0.999 * L.o.A_max) << name;  // traced to A_max (4x the flange clearance)
+    EXPECT_GE(amax, 0.999 * L.options.A_max) << name;  // traced to A_max (4x the flange clearance)
     // Stability flips exactly where a fold in speed lies: every flip between consecutive points
     // brackets a located fold, and every fold is bracketed by a flip.
     int flips = 0;
@@ -125,6 +118,6 @@ TEST(Hunting, BadCases) {
   EXPECT_TRUE(test::throws_with([] { load("wheelset_deadband.ini", {"model.type=bogie"}); }, {"model.type", "bogie"}));
   // A speed range with no Hopf point and no start amplitude.
   auto L = load("wheelset_deadband.ini", {"p_min=20", "p_max=100"});
-  L.o.A_start.clear();
-  EXPECT_TRUE(test::throws_with([&] { analysis::trace_hunting(L.m, L.o); }, {"no eigenvalue crossing", "A_start"}));
+  L.options.A_start.clear();
+  EXPECT_TRUE(test::throws_with([&] { analysis::trace_hunting(L.model, L.options); }, {"no eigenvalue crossing", "A_start"}));
 }

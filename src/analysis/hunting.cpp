@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "dfcont/error.hpp"
+#include "dfcont/models/builtin_models.hpp"
 
 namespace dfcont::analysis {
 
@@ -138,6 +139,14 @@ HuntingResult trace_hunting(const model::Model& m, const HuntingOptions& o) {
   }
   for (const auto& f : r.folds) r.nonlinear_critical = std::min(r.nonlinear_critical, f.p);
   return r;
+}
+
+HuntingCase load_hunting_case(const std::string& path, const std::vector<std::string>& overrides) {
+  io::CaseConfig cfg(path, overrides);
+  model::Model m = models::build_model(cfg);
+  HuntingOptions o = HuntingOptions::read(cfg, "hunting");
+  cfg.finish();
+  return {std::move(m), o};
 }
 
 }  // namespace dfcont::analysis

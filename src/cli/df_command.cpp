@@ -64,15 +64,7 @@ int run_df(const std::vector<std::string>& args) {
       "omega", po::value(&omega)->default_value(1.0), "frequency w for rate-dependent elements")(
       "bias", po::value(&bias)->default_value(0.0), "input bias B (bias + sinusoid DF)")(
       "quiet", "no progress on stderr");
-  po::options_description hidden;
-  hidden.add_options()("element", po::value(&kind));
-  po::positional_options_description pos;
-  pos.add("element", 1);
-  po::options_description all;
-  all.add(opts).add(hidden);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
-  po::notify(vm);
+  const po::variables_map vm = parse_args(args, opts, "element", kind);
   if (vm.count("help")) {
     std::cout << opts << "\nWrites DIR/df.csv (amplitude, gain_in_phase, gain_quadrature, mean_output,\n"
                          "numeric_in_phase, numeric_quadrature, sigma, gain, damping_gain) and DIR/df.svg.\n"

@@ -15,6 +15,21 @@ const std::vector<Command>& commands() {
   return list;
 }
 
+boost::program_options::variables_map parse_args(const std::vector<std::string>& args,
+                                                 const boost::program_options::options_description& opts,
+                                                 const std::string& positional_name, std::string& positional) {
+  namespace po = boost::program_options;
+  po::options_description hidden, all;
+  hidden.add_options()(positional_name.c_str(), po::value(&positional));
+  po::positional_options_description pos;
+  pos.add(positional_name.c_str(), 1);
+  all.add(opts).add(hidden);
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
+  po::notify(vm);
+  return vm;
+}
+
 namespace {
 void usage(std::ostream& os) {
   os << "dfcont " << DFCONT_VERSION

@@ -99,26 +99,17 @@ int run_hunting(const std::vector<std::string>& args) {
   opts.add_options()("help", "this text")("set", po::value(&sets)->composing(),
                                           "override a case key: section.key=value or key=value")(
       "out", po::value(&out_dir), "output directory (default out/CASE)")("quiet", "no progress on stderr");
-  po::options_description hidden;
-  hidden.add_options()("case", po::value(&case_path));
-  po::positional_options_description pos;
-  pos.add("case", 1);
-  po::options_description all;
-  all.add(opts).add(hidden);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
-  po::notify(vm);
+  const po::variables_map vm = parse_args(args, opts, "case", case_path);
   if (vm.count("help")) {
     std::cout << opts << "\nWrites DIR/branch.csv, DIR/summary.json and DIR/locus.svg.\n"
                          "Example: dfcont hunting cases/wheelset_deadband.ini --set V_max=250\n";
     return 0;
   }
   if (case_path.empty()) throw Error("no CASE file given (see dfcont hunting --help)");
-  io::CaseConfig cfg(case_path, sets);
-  const model::Model m = models::build_model(cfg);
-  analysis::HuntingOptions o = analysis::HuntingOptions::read(cfg, "hunting");
+  analysis::HuntingCase hc = analysis::load_hunting_case(case_path, sets);
+  const model::Model& m = hc.model;
+  analysis::HuntingOptions& o = hc.options;
   o.quiet = vm.count("quiet") > 0;
-  cfg.finish();
   if (out_dir.empty()) out_dir = default_out(case_path);
   const analysis::HuntingResult r = analysis::trace_hunting(m, o);
   io::ensure_dir(out_dir);

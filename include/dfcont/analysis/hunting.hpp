@@ -55,4 +55,11 @@ struct HuntingResult {
 
 HuntingResult trace_hunting(const model::Model& m, const HuntingOptions& o);
 
+// A hunting case file read whole: model, [hunting] options, every key checked.
+struct HuntingCase {
+  model::Model model;
+  HuntingOptions options;
+};
+HuntingCase load_hunting_case(const std::string& path, const std::vector<std::string>& overrides = {});
+
 }  // namespace dfcont::analysis

@@ -1,6 +1,7 @@
 #pragma once
 // CLI subcommands. Each takes its own arguments (after the subcommand name) and
 // returns the process exit code; user errors are dfcont::Error, printed by main.
+#include <boost/program_options.hpp>
 #include <functional>
 #include <string>
 #include <vector>
@@ -14,6 +15,11 @@ struct Command {
 };
 
 const std::vector<Command>& commands();
+
+// Parses a subcommand's options plus one positional argument stored in `positional`.
+boost::program_options::variables_map parse_args(const std::vector<std::string>& args,
+                                                 const boost::program_options::options_description& opts,
+                                                 const std::string& positional_name, std::string& positional);
 
 int run_df(const std::vector<std::string>& args);
 int run_hunting(const std::vector<std::string>& args);
