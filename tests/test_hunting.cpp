@@ -121,3 +121,30 @@ TEST(Hunting, BadCases) {
   L.options.A_start.clear();
   EXPECT_TRUE(test::throws_with([&] { analysis::trace_hunting(L.model, L.options); }, {"no eigenvalue crossing", "A_start"}));
 }
+
+TEST(Hunting, EigenMethodLiesOnTheContinuationBranch) {
+  // Two independent solvers of the same DF equations: the seed's eigenvalue iteration at fixed
+  // amplitudes and pseudo-arclength continuation must give the same locus V(A).
+  auto L = load("wheelset_deadband.ini", {"A_max=0.06"});
+  const auto cont = analysis::trace_hunting(L.model, L.options);
+  const auto eig = analysis::eigen_hunting(L.model, L.options, 26);
+  ASSERT_EQ(eig.points.size(), 26u);
+  std::vector<const analysis::LocusPoint*> up;  // branch 0: amplitude increases monotonically
+  for (const auto& p : cont.points)
+    if (p.branch == 0) up.push_back(&p);
+  for (const auto& e : eig.points) {
+    EXPECT_LE(e.residual, 1e-8);
+    for (std::size_t i = 1; i < up.size(); ++i) {
+      if (!(up[i - 1]->A <= e.A && e.A <= up[i]->A)) continue;
+      const double t = (e.A - up[i - 1]->A) / (up[i]->A - up[i - 1]->A);
+      const double v = up[i - 1]->p + t * (up[i]->p - up[i - 1]->p);
+      EXPECT_NEAR(e.p, v, 2e-3 * v + 0.02 * std::fabs(up[i]->p - up[i - 1]->p)) << "A = " << e.A;
+      if (up[i]->stability.stable == up[i - 1]->stability.stable) {
+        EXPECT_EQ(e.stability.stable, up[i]->stability.stable) << "A = " << e.A;
+      }
+      break;
+    }
+  }
+  ASSERT_EQ(eig.folds.size(), 1u);
+  EXPECT_NEAR(eig.folds[0].p, cont.folds.at(0).p, 1.0);  // within the amplitude-grid resolution
+}

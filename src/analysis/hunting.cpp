@@ -141,6 +141,44 @@ HuntingResult trace_hunting(const model::Model& m, const HuntingOptions& o) {
   return r;
 }
 
+HuntingResult eigen_hunting(const model::Model& m, const HuntingOptions& o, int steps) {
+  HuntingResult r;
+  if (o.A_start.empty()) throw Error("hunting --method eigen: needs A_start (the first amplitude)");
+  if (steps < 2) throw Error("hunting --method eigen: needs at least 2 amplitude steps");
+  r.linear = model::linear_hopf(m, o.p_min, o.p_max);
+  LimitCycle lc(m, o.ref_dof);
+  double p = r.linear.found ? r.linear.p : 0.5 * (o.p_min + o.p_max), w = 0.0;
+  model::VectorXcd X = linear_mode(m, p, &w);
+  BranchInfo info{0, "increasing amplitude (eigenvalue method)", "reached amplitude = " + fmt(o.A_max), o.A_start[0]};
+  for (int i = 0; i < steps; ++i) {
+    const double A = o.A_start[0] + (o.A_max - o.A_start[0]) * i / (steps - 1);
+    const problems::EigenStart es = problems::eigen_method(lc, A, X, w, p, o.p_min, o.p_max);
+    if (!es.ok) {
+      info.stop_reason = "eigenvalue method failed at A = " + fmt(A) + ": " + es.why;
+      break;
+    }
+    LocusPoint lp;
+    lp.x = es.x;
+    lp.p = p = es.x(lc.ip());
+    lp.A = A;
+    lp.w = w = es.x(lc.iw());
+    lp.X = X = lc.X(es.x);
+    VectorXd F;
+    lc.set_reference(es.x);
+    lc.residual(es.x, F);
+    lp.residual = F.lpNorm<Eigen::Infinity>();
+    lp.stability = problems::table41_stability(lc, es.x, o.xi);
+    r.points.push_back(lp);
+    const std::size_t k = r.points.size();
+    if (k >= 3 && (r.points[k - 1].p - r.points[k - 2].p) * (r.points[k - 2].p - r.points[k - 3].p) < 0)
+      r.folds.push_back({r.points[k - 2].p, r.points[k - 2].A, r.points[k - 2].w});
+    ++info.points;
+  }
+  r.branches.push_back(info);
+  for (const auto& pt : r.points) r.nonlinear_critical = r.any ? std::min(r.nonlinear_critical, pt.p) : pt.p, r.any = true;
+  return r;
+}
+
 HuntingCase load_hunting_case(const std::string& path, const std::vector<std::string>& overrides) {
   io::CaseConfig cfg(path, overrides);
   model::Model m = models::build_model(cfg);

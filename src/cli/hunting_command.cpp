@@ -95,10 +95,14 @@ std::string locus_svg(const model::Model& m, const analysis::HuntingResult& r) {
 int run_hunting(const std::vector<std::string>& args) {
   po::options_description opts("dfcont hunting CASE [options]");
   std::vector<std::string> sets;
-  std::string case_path, out_dir;
+  std::string case_path, out_dir, method;
+  int steps = 100;
   opts.add_options()("help", "this text")("set", po::value(&sets)->composing(),
                                           "override a case key: section.key=value or key=value")(
-      "out", po::value(&out_dir), "output directory (default out/CASE)")("quiet", "no progress on stderr");
+      "out", po::value(&out_dir), "output directory (default out/CASE)")("quiet", "no progress on stderr")(
+      "method", po::value(&method)->default_value("continuation"),
+      "continuation (pseudo-arclength, default) | eigen (seed section 4.3, stepped in amplitude)")(
+      "steps", po::value(&steps)->default_value(100), "amplitude steps for --method eigen");
   const po::variables_map vm = parse_args(args, opts, "case", case_path);
   if (vm.count("help")) {
     std::cout << opts << "\nWrites DIR/branch.csv, DIR/summary.json and DIR/locus.svg.\n"
@@ -111,7 +115,10 @@ int run_hunting(const std::vector<std::string>& args) {
   analysis::HuntingOptions& o = hc.options;
   o.quiet = vm.count("quiet") > 0;
   if (out_dir.empty()) out_dir = default_out(case_path);
-  const analysis::HuntingResult r = analysis::trace_hunting(m, o);
+  if (method != "continuation" && method != "eigen")
+    throw Error("--method '" + method + "' must be continuation or eigen");
+  const analysis::HuntingResult r =
+      method == "eigen" ? analysis::eigen_hunting(m, o, steps) : analysis::trace_hunting(m, o);
   io::ensure_dir(out_dir);
   write_branch_csv(out_dir + "/branch.csv", m, r);
   io::write_atomic(out_dir + "/summary.json", summary_json(m, r).dump());

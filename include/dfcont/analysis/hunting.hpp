@@ -55,6 +55,11 @@ struct HuntingResult {
 
 HuntingResult trace_hunting(const model::Model& m, const HuntingOptions& o);
 
+// The seed's eigenvalue/eigenvector method (section 4.3) stepped over `steps` amplitudes from
+// A_start[0] to A_max: one branch parameterised by amplitude; folds in the parameter are
+// reported where its increments change sign (to the resolution of the amplitude grid).
+HuntingResult eigen_hunting(const model::Model& m, const HuntingOptions& o, int steps);
+
 // A hunting case file read whole: model, [hunting] options, every key checked.
 struct HuntingCase {
   model::Model model;
