@@ -52,7 +52,7 @@ std::vector<cplx> LimitCycle::gains(const model::Matrices& mats, const VectorXcd
 }
 
 void LimitCycle::residual(const VectorXd& x, VectorXd& F) const {
-  const double w = x(iw()), p = x(ip()), A = x(iA());
+  const double w = x(iw()), p = x(ip());
   const VectorXcd Xv = X(x);
   const model::Matrices mats = m_.at(p);
   const VectorXcd r = model::dynamic_matrix(mats, w, gains(mats, Xv, w)) * Xv;
@@ -62,7 +62,6 @@ void LimitCycle::residual(const VectorXd& x, VectorXd& F) const {
     F(2 * i) = r(i).real() / s;
     F(2 * i + 1) = r(i).imag() / s;
   }
-  (void)A;
 }
 
 std::string LimitCycle::invalid(const VectorXd& x) const {
@@ -99,8 +98,7 @@ void LimitCycle::set_reference(const VectorXd& x) {
 
 namespace {
 // Eigenvalue of the quasi-linear state matrix closest to j*w, and the largest real part of the others.
-std::pair<cplx, double> critical(const LimitCycle& lc, const model::Matrices& mats, double w,
-                                 const std::vector<cplx>& g) {
+std::pair<cplx, double> critical(const model::Matrices& mats, double w, const std::vector<cplx>& g) {
   const auto ev = model::eigenvalues(model::state_matrix(mats, w, g));
   std::size_t best = 0;
   for (std::size_t i = 1; i < ev.size(); ++i)
@@ -110,7 +108,6 @@ std::pair<cplx, double> critical(const LimitCycle& lc, const model::Matrices& ma
     if (i == best || std::abs(ev[i] - std::conj(ev[best])) < 1e-9 * (1 + std::abs(ev[best]))) continue;
     other = std::max(other, ev[i].real());
   }
-  (void)lc;
   return {ev[best], other};
 }
 }  // namespace
@@ -120,9 +117,9 @@ Stability table41_stability(const LimitCycle& lc, const VectorXd& x, double xi) 
   const model::Matrices mats = lc.model().at(x(lc.ip()));
   const VectorXcd X = lc.X(x);
   Stability s;
-  s.re_plus = critical(lc, mats, w, lc.gains(mats, X * (1 + xi), w)).first.real();
-  s.re_minus = critical(lc, mats, w, lc.gains(mats, X * (1 - xi), w)).first.real();
-  s.other_max_re = critical(lc, mats, w, lc.gains(mats, X, w)).second;
+  s.re_plus = critical(mats, w, lc.gains(mats, X * (1 + xi), w)).first.real();
+  s.re_minus = critical(mats, w, lc.gains(mats, X * (1 - xi), w)).first.real();
+  s.other_max_re = critical(mats, w, lc.gains(mats, X, w)).second;
   const bool cycle_stable = s.re_plus < 0.0 && s.re_minus > 0.0;
   s.stable = cycle_stable && s.other_max_re < 0.0;
   s.verdict = s.stable ? "stable" : (cycle_stable ? "unstable (other mode)" : "unstable");
