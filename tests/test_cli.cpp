@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <unistd.h>
 
 #include "dfcont/io/table.hpp"
 #include "test_util.hpp"
@@ -11,7 +12,10 @@ namespace fs = std::filesystem;
 
 namespace {
 int run(const std::string& args, std::string* err = nullptr) {
-  const std::string errfile = (fs::temp_directory_path() / "dfcont_cli_err.txt").string();
+  // One file per process and call: ctest runs these tests in parallel processes.
+  static int calls = 0;
+  const std::string errfile = (fs::temp_directory_path() / ("dfcont_cli_err_" + std::to_string(::getpid()) + "_" +
+                                                            std::to_string(++calls) + ".txt")).string();
   const int rc = std::system((std::string(DFCONT_CLI) + " " + args + " >/dev/null 2>" + errfile).c_str());
   if (err) {
     std::ifstream in(errfile);
@@ -19,6 +23,7 @@ int run(const std::string& args, std::string* err = nullptr) {
     ss << in.rdbuf();
     *err = ss.str();
   }
+  fs::remove(errfile);
   return WEXITSTATUS(rc);
 }
 }  // namespace

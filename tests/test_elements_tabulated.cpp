@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <unistd.h>
 
 #include "dfcont/elements/numeric_df.hpp"
 #include "dfcont/elements/tabulated.hpp"
@@ -17,7 +18,11 @@ using dfcont::test::throws_with;
 namespace {
 // Kinked profile dr/2 = l0 y (|y| <= d), slope lf beyond, tabulated exactly (knots at the kinks).
 std::string write_kinked(double l0, double lf, double d, double ymax) {
-  const std::string path = (std::filesystem::temp_directory_path() / "dfcont_kinked.csv").string();
+  // Unique per process and call: ctest runs tests of this file in parallel processes.
+  static int calls = 0;
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("dfcont_kinked_" + std::to_string(::getpid()) + "_" + std::to_string(++calls) + ".csv"))
+                               .string();
   std::ofstream out(path);
   out << "y,dr,ddelta,phi\n";
   for (double y : {-ymax, -d, 0.0, d, ymax}) {
