@@ -16,15 +16,15 @@ HuntingOptions HuntingOptions::read(io::CaseConfig& cfg, const std::string& s) {
   o.p_min = cfg.num(s + ".p_min");
   o.p_max = cfg.num(s + ".p_max");
   o.A_max = cfg.num(s + ".A_max");
-  o.A_min = cfg.num(s + ".A_min", 0.0);
+  o.A_min = cfg.num(s + ".A_min", o.A_min);
   o.A_start = cfg.list(s + ".A_start", std::vector<double>{});
-  o.p_start = cfg.num(s + ".p_start", 0.0);
-  o.ref_dof = cfg.integer(s + ".ref_dof", 0);
-  o.max_points = cfg.integer(s + ".max_points", 400);
-  o.h0 = cfg.num(s + ".h0", 0.05);
-  o.hmax = cfg.num(s + ".hmax", 0.25);
-  o.tol = cfg.num(s + ".tol", 1e-12);
-  o.xi = cfg.num(s + ".xi", 1e-4);
+  o.p_start = cfg.num(s + ".p_start", o.p_start);
+  o.ref_dof = cfg.integer(s + ".ref_dof", o.ref_dof);
+  o.max_points = cfg.integer(s + ".max_points", o.max_points);
+  o.h0 = cfg.num(s + ".h0", o.h0);
+  o.hmax = cfg.num(s + ".hmax", o.hmax);
+  o.tol = cfg.num(s + ".tol", o.tol);
+  o.xi = cfg.num(s + ".xi", o.xi);
   auto need = [&](bool ok, const std::string& key, double v, const char* what) {
     if (!ok) throw Error(cfg.where() + ": key '" + s + "." + key + "' = " + fmt(v) + " " + what);
   };
@@ -56,6 +56,15 @@ model::VectorXcd linear_mode(const model::Model& m, double p, double* w) {
                             m.parameter() + " = " + fmt(p));
   *w = es.eigenvalues()(best).imag();
   return es.eigenvectors().col(best).head(m.n());
+}
+
+// Lowest parameter over every limit cycle found (points and located folds).
+void set_nonlinear_critical(HuntingResult& r) {
+  r.any = !r.points.empty();
+  if (!r.any) return;
+  r.nonlinear_critical = r.points.front().p;
+  for (const auto& p : r.points) r.nonlinear_critical = std::min(r.nonlinear_critical, p.p);
+  for (const auto& f : r.folds) r.nonlinear_critical = std::min(r.nonlinear_critical, f.p);
 }
 
 }  // namespace
@@ -133,11 +142,7 @@ HuntingResult trace_hunting(const model::Model& m, const HuntingOptions& o) {
       ++branch_id;
     }
   }
-  for (const auto& p : r.points) {
-    if (!r.any || p.p < r.nonlinear_critical) r.nonlinear_critical = p.p;
-    r.any = true;
-  }
-  for (const auto& f : r.folds) r.nonlinear_critical = std::min(r.nonlinear_critical, f.p);
+  set_nonlinear_critical(r);
   return r;
 }
 
@@ -175,7 +180,7 @@ HuntingResult eigen_hunting(const model::Model& m, const HuntingOptions& o, int 
     ++info.points;
   }
   r.branches.push_back(info);
-  for (const auto& pt : r.points) r.nonlinear_critical = r.any ? std::min(r.nonlinear_critical, pt.p) : pt.p, r.any = true;
+  set_nonlinear_critical(r);
   return r;
 }
 

@@ -244,17 +244,4 @@ Branch trace(const Problem& p, const VectorXd& x0, const VectorXd& direction, co
   return tr.run(x0, direction, fixed);
 }
 
-Correction correct(const Problem& p, const VectorXd& x_guess, const VectorXd& a, const VectorXd& x_ref,
-                   const Options& o, int* evals) {
-  Scaled sp{p, p.scale(), evals};
-  Correction c = newton(sp, sp.y(x_guess), a.cwiseProduct(p.scale()), sp.y(x_ref), o);
-  if (c.ok) c.x = sp.x(c.x);
-  return c;
-}
-
-VectorXd tangent(const Problem& p, const VectorXd& x, const VectorXd& prev, int* evals) {
-  Scaled sp{p, p.scale(), evals};
-  return null_vector(sp, sp.y(x), sp.y(prev).normalized());
-}
-
 }  // namespace dfcont::continuation

@@ -92,10 +92,6 @@ std::optional<std::string> CaseConfig::lookup(const std::string& key) {
   return b->second;
 }
 
-bool CaseConfig::has(const std::string& key) const {
-  return values_.count(key) || bare_.count(key_name(key));
-}
-
 double CaseConfig::num(const std::string& key, std::optional<double> def) {
   const auto v = lookup(key);
   if (!v) {

@@ -57,6 +57,14 @@ struct Point {
   int newton = 0;
 };
 
+// Result of one Newton correction (scaled coordinates inside the core).
+struct Correction {
+  bool ok = false;
+  VectorXd x;
+  double residual = 0.0;
+  int iterations = 0;
+};
+
 struct Special {
   std::string kind;  // "fold", "event:<name>", "bound"
   Point point;
@@ -71,25 +79,8 @@ struct Branch {
   int residual_evals = 0;
 };
 
-struct Stats {
-  int residual_evals = 0;
-};
-
 // Corrects x0 (keeping the component `fixed` at its value) and traces from it in the
 // direction whose tangent has a positive projection on `direction` (zero: free).
 Branch trace(const Problem& p, const VectorXd& x0, const VectorXd& direction, const Options& o, int fixed);
-
-// Newton on F(x) = 0 with one extra equation a.(x - x_ref) = 0 (scaled coordinates inside).
-struct Correction {
-  bool ok = false;
-  VectorXd x;
-  double residual = 0.0;
-  int iterations = 0;
-};
-Correction correct(const Problem& p, const VectorXd& x_guess, const VectorXd& a, const VectorXd& x_ref,
-                   const Options& o, int* evals = nullptr);
-
-// Unit tangent (null vector of the Jacobian) oriented along `prev`.
-VectorXd tangent(const Problem& p, const VectorXd& x, const VectorXd& prev, int* evals = nullptr);
 
 }  // namespace dfcont::continuation

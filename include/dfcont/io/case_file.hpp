@@ -20,7 +20,6 @@ class CaseConfig {
   std::string where() const;  // "case file X" or "command line"
   std::string dir() const;    // directory of the case file, for relative data paths
 
-  bool has(const std::string& key) const;
   double num(const std::string& key, std::optional<double> def = std::nullopt);
   int integer(const std::string& key, std::optional<int> def = std::nullopt);
   std::string text(const std::string& key, std::optional<std::string> def = std::nullopt);
