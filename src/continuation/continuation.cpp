@@ -23,17 +23,24 @@ struct Scaled {
     if (evals) ++*evals;
     return f;
   }
-  MatrixXd J(const VectorXd& y) const {
+  // Jacobian in scaled unknowns. With f0 = F(y) given, forward differences (m evaluations, enough
+  // for Newton); without, central differences (2m, for tangents that locate folds).
+  MatrixXd J(const VectorXd& y, const VectorXd* f0 = nullptr) const {
     const int m = p.dim();
     MatrixXd J(m - 1, m);
     if (p.jacobian(x(y), J)) return J * s.asDiagonal();
     VectorXd yp = y, ym = y;
     for (int j = 0; j < m; ++j) {
-      const double h = 1e-6 * std::max(1.0, std::fabs(y(j)));
+      const double h = (f0 ? 1e-8 : 1e-6) * std::max(1.0, std::fabs(y(j)));
       yp(j) = y(j) + h;
-      ym(j) = y(j) - h;
-      J.col(j) = (F(yp) - F(ym)) / (2.0 * h);
-      yp(j) = ym(j) = y(j);
+      if (f0) {
+        J.col(j) = (F(yp) - *f0) / h;
+      } else {
+        ym(j) = y(j) - h;
+        J.col(j) = (F(yp) - F(ym)) / (2.0 * h);
+        ym(j) = y(j);
+      }
+      yp(j) = y(j);
     }
     return J;
   }
@@ -44,6 +51,8 @@ bool finite(const VectorXd& v) { return v.allFinite(); }
 Correction newton(const Scaled& sp, VectorXd y, const VectorXd& a, const VectorXd& yref, const Options& o) {
   Correction c;
   const int m = sp.p.dim();
+  const double step_ok = std::max(o.step_tol, 1e-3 * std::sqrt(o.tol));
+  double last_step = 0.0;
   for (int it = 0; it <= o.max_newton; ++it) {
     VectorXd f;
     try {
@@ -53,8 +62,16 @@ Correction newton(const Scaled& sp, VectorXd y, const VectorXd& a, const VectorX
     }
     if (!finite(f)) return c;
     const double res = f.lpNorm<Eigen::Infinity>();
+    // Converged when the residual is small and the last Newton step was already tiny: the
+    // error of the current iterate is then below that step's square, no new Jacobian needed.
+    if (it > 0 && res <= o.tol && last_step <= step_ok) {
+      c.ok = true;
+      c.x = y;
+      c.residual = res;
+      return c;
+    }
     MatrixXd G(m, m);
-    G.topRows(m - 1) = sp.J(y);
+    G.topRows(m - 1) = sp.J(y, &f);
     G.row(m - 1) = a.transpose();
     VectorXd rhs(m);
     rhs.head(m - 1) = -f;
@@ -62,7 +79,8 @@ Correction newton(const Scaled& sp, VectorXd y, const VectorXd& a, const VectorX
     Eigen::PartialPivLU<MatrixXd> lu(G);
     const VectorXd dy = lu.solve(rhs);
     if (!finite(dy)) return c;
-    if (res <= o.tol && dy.lpNorm<Eigen::Infinity>() <= std::max(o.step_tol, 1e-3 * std::sqrt(o.tol))) {
+    last_step = dy.lpNorm<Eigen::Infinity>();
+    if (res <= o.tol && last_step <= step_ok) {
       c.ok = true;
       c.x = y;
       c.residual = res;

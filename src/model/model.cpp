@@ -16,17 +16,15 @@ Model::Model(std::string name, std::vector<std::string> dofs, std::string parame
 }
 
 namespace {
-MatrixXd eval(const AffineMatrix& a, double p) {
+void eval(const AffineMatrix& a, double p, MatrixXd& m) {
   const int n = static_cast<int>(a.size());
-  MatrixXd m(n, n);
+  m.resize(n, n);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) m(i, j) = a[i][j].at(p);
-  return m;
 }
-VectorXd eval(const AffineVector& a, double p) {
-  VectorXd v(static_cast<int>(a.size()));
+void eval(const AffineVector& a, double p, VectorXd& v) {
+  v.resize(static_cast<int>(a.size()));
   for (int i = 0; i < v.size(); ++i) v(i) = a[i].at(p);
-  return v;
 }
 }  // namespace
 
@@ -59,13 +57,24 @@ void Model::validate() const {
 }
 
 Matrices Model::at(double p) const {
-  Matrices m{eval(M, p), eval(C, p), eval(K, p), {}, {}, {}};
-  for (const auto& e : elements) {
-    m.c.push_back(eval(e.c, p));
-    m.d.push_back(eval(e.d, p));
-    m.b.push_back(eval(e.b, p));
-  }
+  Matrices m;
+  at(p, m);
   return m;
+}
+
+void Model::at(double p, Matrices& m) const {
+  eval(M, p, m.M);
+  eval(C, p, m.C);
+  eval(K, p, m.K);
+  const std::size_t ne = elements.size();
+  m.c.resize(ne);
+  m.d.resize(ne);
+  m.b.resize(ne);
+  for (std::size_t e = 0; e < ne; ++e) {
+    eval(elements[e].c, p, m.c[e]);
+    eval(elements[e].d, p, m.d[e]);
+    eval(elements[e].b, p, m.b[e]);
+  }
 }
 
 VectorXcd element_inputs(const Matrices& m, const VectorXcd& X, double w) {

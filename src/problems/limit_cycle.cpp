@@ -54,8 +54,8 @@ std::vector<cplx> LimitCycle::gains(const model::Matrices& mats, const VectorXcd
 void LimitCycle::residual(const VectorXd& x, VectorXd& F) const {
   const double w = x(iw()), p = x(ip());
   const VectorXcd Xv = X(x);
-  const model::Matrices mats = m_.at(p);
-  const VectorXcd r = model::dynamic_matrix(mats, w, gains(mats, Xv, w)) * Xv;
+  m_.at(p, work_);
+  const VectorXcd r = model::dynamic_matrix(work_, w, gains(work_, Xv, w)) * Xv;
   F.resize(2 * n_);
   for (int i = 0; i < n_; ++i) {
     const double s = row_scale_(i) * std::max(std::fabs(scale_(iA())), 1e-300);
@@ -127,7 +127,7 @@ Stability table41_stability(const LimitCycle& lc, const VectorXd& x, double xi) 
 }
 
 EigenStart eigen_method(const LimitCycle& lc, double A, VectorXcd X, double w, double p, double plo, double phi,
-                        int max_iter) {
+                        double tol, int max_iter) {
   EigenStart r;
   const int n = lc.model().n(), ref = lc.ref();
   auto least = [&](double pp, const std::vector<cplx>& g, double ww, Eigen::VectorXcd* vec) {
@@ -152,7 +152,7 @@ EigenStart eigen_method(const LimitCycle& lc, double A, VectorXcd X, double w, d
               fmt(A);
       return r;
     }
-    for (int k = 0; k < 100 && b - a > 1e-12 * std::fabs(b); ++k) {
+    for (int k = 0; k < 100 && b - a > 1e-3 * tol * std::fabs(b); ++k) {
       const double mid = 0.5 * (a + b), fm = least(mid, g, w, nullptr).real();
       if ((fm < 0) == (fa < 0)) a = mid, fa = fm;
       else b = mid;
@@ -168,7 +168,7 @@ EigenStart eigen_method(const LimitCycle& lc, double A, VectorXcd X, double w, d
     w = 0.5 * (w + lam.imag());
     p = pn;
     r.iterations = it + 1;
-    if (change < 1e-9) {
+    if (change < tol) {
       r.ok = true;
       r.x = lc.pack(X, w, p);
       return r;

@@ -60,6 +60,8 @@ class Model {
   // Checks sizes, finiteness and a symmetric positive-definite mass matrix.
   void validate() const;
   Matrices at(double p) const;
+  // Same, into existing storage (no allocation once sized): for residuals in hot loops.
+  void at(double p, Matrices& out) const;
 
  private:
   std::string name_, units_, parameter_;

@@ -40,6 +40,7 @@ class LimitCycle : public continuation::Problem {
   const model::Model& m_;
   int n_, ref_;
   VectorXd scale_, row_scale_;
+  mutable model::Matrices work_;  // residual scratch: an adapter serves one trace at a time
 };
 
 // Seed Table 4-1 verdict from perturbing the amplitude by +-xi (relative).
@@ -60,7 +61,9 @@ struct EigenStart {
   int iterations = 0;
   std::string why;
 };
+// `tol` bounds the relative change of (X, w, p) between iterations at convergence; a start
+// point for continuation needs only a loose one, since Newton polishes it.
 EigenStart eigen_method(const LimitCycle& lc, double A, VectorXcd X, double w, double p, double plo, double phi,
-                        int max_iter = 200);
+                        double tol = 1e-9, int max_iter = 200);
 
 }  // namespace dfcont::problems
