@@ -100,7 +100,7 @@ TEST(Tabulated, BadTables) {
   EXPECT_TRUE(throws_with([&] { make("tabulated", {{"file", d + "/notnumber.csv"}}); },
                           {"notnumber.csv:3", "'abc'", "not a number"}));
   EXPECT_TRUE(throws_with([&] { make("tabulated", {{"file", d + "/onerow.csv"}}); }, {"at least 2 rows"}));
-  EXPECT_TRUE(throws_with([&] { make("tabulated", {{"file", d + "/missing.csv"}}); }, {"missing.csv", "cannot open"}));
+  EXPECT_TRUE(throws_with([&] { make("tabulated", {{"file", d + "/missing.csv"}}); }, {"test_tabulated", "parameter 'file'", "missing.csv", "cannot open"}));
   EXPECT_TRUE(throws_with([&] { make("tabulated", {{"file", d + "/nonmonotone.csv"}, {"f", "g"}}); },
                           {"no column 'g'"}));
   EXPECT_TRUE(throws_with([&] { make("tabulated", {{"interp", "spline"}}); }, {"interp", "spline"}));

@@ -24,8 +24,17 @@ namespace {
 
 const char* kDefaultGeometry = "cases/data/synthetic_wheelrail.csv";
 
+// The table named by parameter 'file'; a read error also names the element and the parameter.
+io::Table read_file_param(const Params& p) {
+  try {
+    return io::read_table(resolve_data_path(p.text("file")));
+  } catch (const Error& e) {
+    throw Error(p.owner() + ": parameter 'file' = '" + p.text("file") + "': " + e.what());
+  }
+}
+
 ElementPtr make_table(const std::string& name, const Params& p) {
-  const io::Table t = io::read_table(resolve_data_path(p.text("file")));
+  const io::Table t = read_file_param(p);
   const std::string xcol = p.text("x").empty() ? t.names.at(0) : p.text("x");
   std::string fcol = p.text("f");
   if (fcol.empty()) {
@@ -40,7 +49,7 @@ ElementPtr make_table(const std::string& name, const Params& p) {
 
 // Wheel/rail constraint functions (seed 3-15..3-19): the tabulated law whose DF is the named gain.
 ElementPtr make_wheelrail(const std::string& name, const Params& p) {
-  const io::Table t = io::read_table(resolve_data_path(p.text("file")));
+  const io::Table t = read_file_param(p);
   const std::string q = p.text("quantity");
   const double a = p.num("a"), W = p.num("W");
   const auto& y = t.column("y");
