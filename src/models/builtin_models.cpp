@@ -5,6 +5,7 @@
 
 #include "dfcont/elements/catalog.hpp"
 #include "dfcont/error.hpp"
+#include "dfcont/models/matrix_model.hpp"
 
 namespace dfcont::models {
 
@@ -124,6 +125,9 @@ const std::vector<ModelInfo>& model_catalog() {
        "2-15, 2-16, 3-50, Table 2-1"},
       {"wheelset_geometry", "single wheelset with tabulated conicity and gravitational stiffness", "4-7, 4-8"},
       {"rayleigh", "Rayleigh oscillator y'' - 2 zeta (1 - alpha y'^2) y' + y = 0", "3-45"},
+      {"matrix", "any vehicle written in the case file: M, C, K entries affine in the parameter and 1/parameter, "
+                 "element list with input vectors c, d and output vector b",
+       "2-15..2-37 (general form)"},
   };
   return list;
 }
@@ -134,6 +138,7 @@ model::Model build_model(io::CaseConfig& cfg) {
     if (type == "wheelset_deadband") return wheelset_deadband(cfg);
     if (type == "wheelset_geometry") return wheelset_geometry(cfg);
     if (type == "rayleigh") return rayleigh(cfg);
+    if (type == "matrix") return matrix_model(cfg);
     std::string known;
     for (const auto& i : model_catalog()) known += (known.empty() ? "" : ", ") + i.type;
     throw Error(cfg.where() + ": key 'model.type' = '" + type + "' is not a model (known: " + known + ")");
