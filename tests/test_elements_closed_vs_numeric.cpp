@@ -97,3 +97,21 @@ TEST(ClosedVsNumeric, RayleighAverageOfSidfIsTheGaussianGain) {
   EXPECT_TRUE(near_rel(narrowband_ridf(*e, 1.3, 1.3).k, 0.5582436725751, 1e-11));
   EXPECT_TRUE(near_rel(e->ridf(0.0, 1.3, 1.0).k, 0.5582436725751, 1e-12));
 }
+
+TEST(ClosedVsNumeric, AmplitudeDerivativeOfSidf) {
+  // d sidf/dA in closed form (analytic Jacobians) against Richardson-extrapolated central
+  // differences of the closed SIDF, itself checked against quadrature above.
+  auto all = cases();
+  all.push_back({"jenkins", {{"K", "105630"}, {"psi0", "0.004363"}}, 0.004363, 105630});
+  for (const auto& c : all) {
+    auto e = make(c.kind, c.params);
+    for (double A : amplitudes(c.brk)) {
+      if (A == c.brk) continue;  // the derivative is one-sided at the breakpoint
+      const double w = 2.0;
+      auto cd = [&](double h) { return (e->sidf(A + h, w) - e->sidf(A - h, w)) / (2.0 * h); };
+      const double h = 2e-6 * A;
+      const cplx fd = (4.0 * cd(h) - cd(2.0 * h)) / 3.0;
+      EXPECT_TRUE(near_rel_c(e->sidf_dA(A, w), fd, 1e-6, 1e-6 * c.scale / c.brk)) << c.kind << " A=" << A;
+    }
+  }
+}

@@ -148,3 +148,51 @@ TEST(Hunting, EigenMethodLiesOnTheContinuationBranch) {
   ASSERT_EQ(eig.folds.size(), 1u);
   EXPECT_NEAR(eig.folds[0].p, cont.folds.at(0).p, 1.0);  // within the amplitude-grid resolution
 }
+
+TEST(Hunting, IpoptCriticalSpeedIsTheLowestFold) {
+  // Independent check: Ipopt minimises V over the DF equations; continuation finds the lowest
+  // speed as a located fold. Both must agree (and the minimum must be interior, at the fold).
+  for (const char* name : {"wheelset_deadband.ini", "wheelset_deadband_sec422.ini", "matrix_wheelset.ini"}) {
+    auto L = load(name);
+    const auto traced = analysis::trace_hunting(L.model, L.options);
+    const auto c = analysis::ipopt_critical(L.model, L.options);
+    ASSERT_TRUE(c.ok) << name << ": " << c.status;
+    EXPECT_FALSE(c.at_amplitude_bound) << name;
+    EXPECT_LE(c.residual, 1e-10) << name;
+    EXPECT_TRUE(test::near_rel(c.p, traced.nonlinear_critical, 1e-7)) << name;
+    double A_fold = 0.0;
+    for (const auto& f : traced.folds)
+      if (f.p == traced.nonlinear_critical) A_fold = f.A;
+    EXPECT_TRUE(test::near_rel(c.A, A_fold, 1e-3)) << name;
+  }
+}
+
+TEST(Hunting, AnalyticJacobianMatchesDifferences) {
+  // The limit-cycle Jacobian (DF amplitude derivatives, affine parameter derivatives) against
+  // central differences of the residual, at points along each case's continued branch.
+  for (const char* name : {"wheelset_deadband.ini", "wheelset_geometry.ini", "rayleigh.ini", "matrix_wheelset.ini"}) {
+    auto L = load(name);
+    const auto r = analysis::trace_hunting(L.model, L.options);
+    problems::LimitCycle lc(L.model, L.options.ref_dof);
+    ASSERT_GT(r.points.size(), 10u) << name;
+    for (std::size_t i = 0; i < r.points.size(); i += r.points.size() / 7) {
+      const VectorXd& x = r.points[i].x;
+      lc.set_reference(x);
+      Eigen::MatrixXd J, Jfd(lc.dim() - 1, lc.dim());
+      ASSERT_TRUE(lc.jacobian(x, J));
+      const VectorXd s = lc.scale();
+      for (int j = 0; j < lc.dim(); ++j) {
+        const double h = 1e-6 * s(j);
+        VectorXd xp = x, xm = x, Fp, Fm;
+        xp(j) += h;
+        xm(j) -= h;
+        lc.residual(xp, Fp);
+        lc.residual(xm, Fm);
+        Jfd.col(j) = (Fp - Fm) / (2 * h);
+      }
+      // Columns in scaled units (J s) are O(1): compare them absolutely.
+      const double err = ((J - Jfd) * s.asDiagonal()).cwiseAbs().maxCoeff();
+      EXPECT_LT(err, 1e-5 * std::max(1.0, (Jfd * s.asDiagonal()).cwiseAbs().maxCoeff())) << name << " point " << i;
+    }
+  }
+}

@@ -5,6 +5,7 @@
 
 #include "dfcont/error.hpp"
 #include "dfcont/models/builtin_models.hpp"
+#include "dfcont/optimize/constrained_min.hpp"
 
 namespace dfcont::analysis {
 
@@ -182,6 +183,64 @@ HuntingResult eigen_hunting(const model::Model& m, const HuntingOptions& o, int 
   r.branches.push_back(info);
   set_nonlinear_critical(r);
   return r;
+}
+
+CriticalPoint ipopt_critical(const model::Model& m, const HuntingOptions& o) {
+  CriticalPoint c;
+  const model::HopfPoint hopf = model::linear_hopf(m, o.p_min, o.p_max);
+  double p0 = hopf.found ? hopf.p : 0.5 * (o.p_min + o.p_max), w0 = 0.0;
+  model::VectorXcd X0 = linear_mode(m, p0, &w0);
+  LimitCycle lc(m, o.ref_dof);
+  const double A_lo = std::max(o.A_min, 1e-3 * o.A_max);
+  // Ipopt is local: start it from the lowest-speed point of a coarse eigenvalue-method scan
+  // over log-spaced amplitudes (each scan point seeds the next).
+  // Ipopt is local, and near a flange fold the speed is a sharp corner in amplitude. So a coarse
+  // eigenvalue-method scan over log-spaced amplitudes (each point seeding the next) brackets the
+  // lowest speed, and Ipopt solves inside that bracket of the amplitude.
+  constexpr int kScan = 16;
+  std::vector<double> amps;
+  std::vector<problems::EigenStart> scan;
+  int best = -1;
+  for (int i = 0; i <= kScan; ++i) {
+    amps.push_back(A_lo * std::pow(o.A_max / A_lo, double(i) / kScan));
+    scan.push_back(problems::eigen_method(lc, amps.back(), X0, w0, p0, o.p_min, o.p_max, 1e-6));
+    const problems::EigenStart& e = scan.back();
+    if (!e.ok) continue;
+    X0 = lc.X(e.x), w0 = e.x(lc.iw()), p0 = e.x(lc.ip());
+    if (best < 0 || p0 < scan[best].x(lc.ip())) best = i;
+  }
+  if (best < 0) {
+    c.status = "no start point: the eigenvalue method found no limit cycle for A in [" + fmt(A_lo) + ", " +
+               fmt(o.A_max) + "]";
+    return c;
+  }
+  const problems::EigenStart& es = scan[best];
+  const double b_lo = amps[std::max(best - 1, 0)], b_hi = amps[std::min(best + 1, kScan)];
+  lc.set_reference(es.x);
+  // The minimum is below the best scan speed, and its frequency near the scan's: bounding both
+  // keeps Ipopt's early steps from leaving for other solutions of the equations.
+  const double p_best = es.x(lc.ip()), w_best = es.x(lc.iw());
+  const std::vector<continuation::Bound> bounds = {{lc.ip(), o.p_min, std::min(1.01 * p_best, o.p_max), m.parameter()},
+                                                   {lc.iA(), b_lo, b_hi, "amplitude"},
+                                                   {lc.iw(), 0.5 * w_best, 2.0 * w_best, "frequency"}};
+  optimize::MinimizeOptions mo;
+  mo.constraint_tol = std::max(o.tol, 1e-12);
+  const optimize::MinimizeResult r = optimize::extremum(lc, es.x, lc.ip(), bounds, mo);
+  c.status = r.status;
+  c.iterations = r.iterations;
+  c.residual = r.residual;
+  c.ok = r.ok;
+  if (r.x.size() == 0) return c;
+  c.p = r.x(lc.ip());
+  c.A = r.x(lc.iA());
+  c.w = r.x(lc.iw());
+  auto on = [&](double b) { return std::fabs(c.A - b) <= 1e-6 * b; };
+  c.at_amplitude_bound = on(A_lo) || on(o.A_max);
+  if (c.ok && !c.at_amplitude_bound && (on(b_lo) || on(b_hi))) {
+    c.ok = false;
+    c.status = "the minimum lies on the edge of the scan bracket [" + fmt(b_lo) + ", " + fmt(b_hi) + "]";
+  }
+  return c;
 }
 
 HuntingCase load_hunting_case(const std::string& path, const std::vector<std::string>& overrides) {

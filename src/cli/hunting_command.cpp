@@ -41,6 +41,15 @@ void write_branch_csv(const std::string& path, const model::Model& m, const anal
   io::write_atomic(path, csv.str());
 }
 
+io::Json critical_json(const analysis::CriticalPoint& c) {
+  io::Json j = io::Json::object();
+  j.set("ok", c.ok).set("status", c.status).set("iterations", c.iterations).set("residual", c.residual);
+  if (c.ok)
+    j.set("speed", c.p).set("amplitude", c.A).set("frequency", c.w / (2 * pi)).set("at_amplitude_bound",
+                                                                                   c.at_amplitude_bound);
+  return j;
+}
+
 io::Json summary_json(const model::Model& m, const analysis::HuntingResult& r) {
   io::Json j = io::Json::object();
   j.set("model", m.name()).set("parameter", m.parameter()).set("units", m.units());
@@ -102,7 +111,8 @@ int run_hunting(const std::vector<std::string>& args) {
       "out", po::value(&out_dir), "output directory (default out/CASE)")("quiet", "no progress on stderr")(
       "method", po::value(&method)->default_value("continuation"),
       "continuation (pseudo-arclength, default) | eigen (seed section 4.3, stepped in amplitude)")(
-      "steps", po::value(&steps)->default_value(100), "amplitude steps for --method eigen");
+      "steps", po::value(&steps)->default_value(100), "amplitude steps for --method eigen")(
+      "ipopt", "also find the nonlinear critical speed by Ipopt (min speed over the DF equations)");
   const po::variables_map vm = parse_args(args, opts, "case", case_path);
   if (vm.count("help")) {
     std::cout << opts << "\nWrites DIR/branch.csv, DIR/summary.json and DIR/locus.svg.\n"
@@ -119,9 +129,15 @@ int run_hunting(const std::vector<std::string>& args) {
     throw Error("--method '" + method + "' must be continuation or eigen");
   const analysis::HuntingResult r =
       method == "eigen" ? analysis::eigen_hunting(m, o, steps) : analysis::trace_hunting(m, o);
+  io::Json summary = summary_json(m, r);
+  if (vm.count("ipopt")) {
+    const analysis::CriticalPoint c = analysis::ipopt_critical(m, o);
+    if (!o.quiet) std::cerr << "hunting: Ipopt critical " << m.parameter() << ": " << (c.ok ? fmt(c.p) : c.status) << "\n";
+    summary.set("ipopt_critical", critical_json(c));
+  }
   io::ensure_dir(out_dir);
   write_branch_csv(out_dir + "/branch.csv", m, r);
-  io::write_atomic(out_dir + "/summary.json", summary_json(m, r).dump());
+  io::write_atomic(out_dir + "/summary.json", summary.dump());
   io::write_atomic(out_dir + "/locus.svg", locus_svg(m, r));
   std::cout << "wrote " << out_dir << "/branch.csv, summary.json and locus.svg (" << r.points.size() << " points)\n";
   return r.any ? 0 : 1;

@@ -13,6 +13,7 @@ namespace dfcont::elements {
 using std::numbers::pi;
 using numerics::fstar;
 using numerics::fstar_complement;
+using numerics::fstar_prime;
 using numerics::gbias;
 
 namespace {
@@ -66,6 +67,13 @@ cplx PiecewiseLinear::sidf(double A, double w) const {
   return K1_ * fstar(g) + K2_ * fstar_complement(g);
 }
 
+cplx PiecewiseLinear::sidf_dA(double A, double w) const {
+  check_sine(0.0, A, w);
+  if (delta_ == 0.0 || A == 0.0) return 0.0;
+  const double g = delta_ / A;  // dg/dA = -g/A
+  return (K1_ - K2_) * fstar_prime(g) * (-g / A);
+}
+
 BiasSineDF PiecewiseLinear::didf(double B, double A, double w) const {
   check_sine(B, A, w);
   if (delta_ == 0.0) return {K2_ * B, K2_};
@@ -89,6 +97,11 @@ double SpringCoulomb::force(double z, double zdot, const double*) const { return
 cplx SpringCoulomb::sidf(double A, double w) const {
   check_sine(0.0, A, w);
   return {Ks_, 4.0 * F0_ / (pi * A)};
+}
+
+cplx SpringCoulomb::sidf_dA(double A, double w) const {
+  check_sine(0.0, A, w);
+  return {0.0, -4.0 * F0_ / (pi * A * A)};
 }
 
 BiasSineDF SpringCoulomb::didf(double B, double A, double w) const {
@@ -127,6 +140,14 @@ cplx Jenkins::sidf(double A, double w) const {
   return {0.5 * K_ * fstar_complement(beta), K_ / pi * q * (2.0 - q)};
 }
 
+cplx Jenkins::sidf_dA(double A, double w) const {
+  check_sine(0.0, A, w);
+  if (A <= psi0_) return 0.0;
+  // q = 2 psi0/A, dq/dA = -q/A; beta = 1 - q; sqrt(1 - beta^2) = sqrt(q (2 - q)).
+  const double q = 2.0 * psi0_ / A, dq = -q / A;
+  return {0.5 * K_ * (4.0 / pi) * std::sqrt(q * (2.0 - q)) * dq, K_ / pi * (2.0 - 2.0 * q) * dq};
+}
+
 BiasSineDF Jenkins::didf(double B, double A, double w) const {
   check_sine(B, A, w);
   // The settled loop of a play operator moves with the bias: the mean moment is zero
@@ -161,6 +182,11 @@ cplx Cubic::sidf(double A, double w) const {
   return 0.75 * beta_ * A * A;
 }
 
+cplx Cubic::sidf_dA(double A, double w) const {
+  check_sine(0.0, A, w);
+  return 1.5 * beta_ * A;
+}
+
 BiasSineDF Cubic::didf(double B, double A, double w) const {
   check_sine(B, A, w);
   return {beta_ * (B * B * B + 1.5 * B * A * A), beta_ * (3.0 * B * B + 0.75 * A * A)};
@@ -179,6 +205,13 @@ OneSided::OneSided(std::string name, double K, double clearance, double preload)
 double OneSided::force(double z, double, const double*) const { return K_ * std::max(z - e_, 0.0); }
 
 cplx OneSided::sidf(double A, double w) const { return didf(0.0, A, w).gain; }
+
+cplx OneSided::sidf_dA(double A, double w) const {
+  check_sine(0.0, A, w);
+  if (A == 0.0) return 0.0;
+  const double u = -e_ / A;  // gain (K/2)(1 + f*(u)), du/dA = -u/A
+  return 0.5 * K_ * fstar_prime(u) * (-u / A);
+}
 
 BiasSineDF OneSided::didf(double B, double A, double w) const {
   check_sine(B, A, w);

@@ -16,6 +16,25 @@ std::vector<double> Element::amplitude_kinks() const {
 
 cplx Element::sidf(double A, double w) const { return numeric_sidf(*this, A, w); }
 
+cplx Element::sidf_dA(double A, double w) const {
+  const double h = 1e-5 * A;
+  bool left = true, right = true;  // may the difference reach across to this side?
+  for (double k : amplitude_kinks()) {
+    if (k > A - h && k <= A) left = false;
+    if (k < A + h && k >= A) right = false;
+  }
+  if (left && right) return (sidf(A + h, w) - sidf(A - h, w)) / (2.0 * h);
+  if (right) return (sidf(A + h, w) - sidf(A, w)) / h;
+  if (left) return (sidf(A, w) - sidf(A - h, w)) / h;
+  return 0.0;
+}
+
+cplx Element::sidf_dw(double A, double w) const {
+  if (!uses_rate() || w <= 0.0) return 0.0;
+  const double h = 1e-5 * w;
+  return (sidf(A, w + h) - sidf(A, w - h)) / (2.0 * h);
+}
+
 BiasSineDF Element::didf(double B, double A, double w) const { return numeric_didf(*this, B, A, w); }
 
 GaussianDF Element::ridf(double m, double sigma, double sigma_dot) const {

@@ -16,15 +16,30 @@ Model::Model(std::string name, std::vector<std::string> dofs, std::string parame
 }
 
 namespace {
-void eval(const AffineMatrix& a, double p, MatrixXd& m) {
+double value(const Affine& a, double p, bool derivative) { return derivative ? a.dp(p) : a.at(p); }
+void eval(const AffineMatrix& a, double p, MatrixXd& m, bool derivative) {
   const int n = static_cast<int>(a.size());
   m.resize(n, n);
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) m(i, j) = a[i][j].at(p);
+    for (int j = 0; j < n; ++j) m(i, j) = value(a[i][j], p, derivative);
 }
-void eval(const AffineVector& a, double p, VectorXd& v) {
+void eval(const AffineVector& a, double p, VectorXd& v, bool derivative) {
   v.resize(static_cast<int>(a.size()));
-  for (int i = 0; i < v.size(); ++i) v(i) = a[i].at(p);
+  for (int i = 0; i < v.size(); ++i) v(i) = value(a[i], p, derivative);
+}
+void eval_all(const Model& model, double p, Matrices& m, bool derivative) {
+  eval(model.M, p, m.M, derivative);
+  eval(model.C, p, m.C, derivative);
+  eval(model.K, p, m.K, derivative);
+  const std::size_t ne = model.elements.size();
+  m.c.resize(ne);
+  m.d.resize(ne);
+  m.b.resize(ne);
+  for (std::size_t e = 0; e < ne; ++e) {
+    eval(model.elements[e].c, p, m.c[e], derivative);
+    eval(model.elements[e].d, p, m.d[e], derivative);
+    eval(model.elements[e].b, p, m.b[e], derivative);
+  }
 }
 }  // namespace
 
@@ -62,20 +77,9 @@ Matrices Model::at(double p) const {
   return m;
 }
 
-void Model::at(double p, Matrices& m) const {
-  eval(M, p, m.M);
-  eval(C, p, m.C);
-  eval(K, p, m.K);
-  const std::size_t ne = elements.size();
-  m.c.resize(ne);
-  m.d.resize(ne);
-  m.b.resize(ne);
-  for (std::size_t e = 0; e < ne; ++e) {
-    eval(elements[e].c, p, m.c[e]);
-    eval(elements[e].d, p, m.d[e]);
-    eval(elements[e].b, p, m.b[e]);
-  }
-}
+void Model::at(double p, Matrices& m) const { eval_all(*this, p, m, false); }
+
+void Model::dp(double p, Matrices& m) const { eval_all(*this, p, m, true); }
 
 VectorXcd element_inputs(const Matrices& m, const VectorXcd& X, double w) {
   VectorXcd z(static_cast<int>(m.c.size()));

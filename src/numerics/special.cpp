@@ -13,6 +13,11 @@ double fstar(double g) {
   return (2.0 / pi) * (std::asin(g) + g * std::sqrt((1.0 - g) * (1.0 + g)));
 }
 
+double fstar_prime(double g) {
+  if (std::fabs(g) >= 1.0) return 0.0;
+  return (4.0 / pi) * std::sqrt((1.0 - g) * (1.0 + g));
+}
+
 double x_minus_sin(double x) {
   if (std::fabs(x) > 0.75) return x - std::sin(x);
   // Taylor series: x^3/3! - x^5/5! + ...; 12 terms reach machine precision for |x| <= 0.75.

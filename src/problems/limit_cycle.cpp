@@ -64,6 +64,73 @@ void LimitCycle::residual(const VectorXd& x, VectorXd& F) const {
   }
 }
 
+void LimitCycle::put_column(MatrixXd& J, int col, const VectorXcd& r) const {
+  for (int i = 0; i < n_; ++i) {
+    const double s = row_scale_(i) * std::max(std::fabs(scale_(iA())), 1e-300);
+    J(2 * i, col) = r(i).real() / s;
+    J(2 * i + 1, col) = r(i).imag() / s;
+  }
+}
+
+bool LimitCycle::jacobian(const VectorXd& x, MatrixXd& J) const {
+  // r = D(w, p, N(|Z|)) X with Z_e = a_e.X, a_e = c_e + jw d_e. For an unknown t:
+  // dr/dt = D dX/dt + (dD/dt at fixed N) X + sum_e N'_e d|Z_e|/dt b_e Z_e.
+  const double w = x(iw()), p = x(ip());
+  const cplx jw(0.0, w);
+  const VectorXcd Xv = X(x);
+  m_.at(p, work_);
+  m_.dp(p, dwork_);
+  const std::size_t ne = m_.elements.size();
+  const VectorXcd z = model::element_inputs(work_, Xv, w);
+  std::vector<cplx> N(ne), dN(ne), dNw(ne);
+  for (std::size_t e = 0; e < ne; ++e) {
+    const double a = std::abs(z(static_cast<int>(e)));
+    const auto& el = *m_.elements[e].element;
+    N[e] = el.sidf(a, w);
+    dN[e] = a > 0.0 ? el.sidf_dA(a, w) : 0.0;
+    dNw[e] = el.sidf_dw(a, w);
+  }
+  const model::MatrixXcd D = model::dynamic_matrix(work_, w, N);
+  J.resize(2 * n_, dim());
+  // t: the part of dr beyond D dX; dz: dZ_e/dt.
+  auto column = [&](int col, const VectorXcd& dX, VectorXcd t, const VectorXcd& dz) {
+    t += D * dX;
+    for (std::size_t e = 0; e < ne; ++e) {
+      const int ie = static_cast<int>(e);
+      const double a = std::abs(z(ie));
+      if (a > 0.0) t += dN[e] * ((std::conj(z(ie)) * dz(ie)).real() / a) * z(ie) * work_.b[e].cast<cplx>();
+    }
+    put_column(J, col, t);
+  };
+  const VectorXcd zero = VectorXcd::Zero(n_);
+  VectorXcd dz(static_cast<Eigen::Index>(ne));
+  int k = 0;
+  for (int j = 0; j < n_; ++j) {
+    for (const cplx unit : {cplx(1.0), cplx(0.0, 1.0)}) {
+      if (j == ref_ && unit.imag() != 0.0) continue;
+      for (std::size_t e = 0; e < ne; ++e) dz(static_cast<int>(e)) = unit * (work_.c[e](j) + jw * work_.d[e](j));
+      column(j == ref_ ? iA() : k++, unit * VectorXcd::Unit(n_, j), zero, dz);
+    }
+  }
+  // Frequency.
+  VectorXcd t = (-2.0 * w * work_.M).cast<cplx>() * Xv + cplx(0.0, 1.0) * (work_.C.cast<cplx>() * Xv);
+  for (std::size_t e = 0; e < ne; ++e) {
+    const int ie = static_cast<int>(e);
+    dz(ie) = cplx(0.0, 1.0) * work_.d[e].cast<cplx>().dot(Xv);
+    t += (N[e] * dz(ie) + dNw[e] * z(ie)) * work_.b[e].cast<cplx>();
+  }
+  column(iw(), zero, t, dz);
+  // Parameter: every affine entry.
+  t = (-w * w * dwork_.M + dwork_.K).cast<cplx>() * Xv + jw * (dwork_.C.cast<cplx>() * Xv);
+  for (std::size_t e = 0; e < ne; ++e) {
+    const int ie = static_cast<int>(e);
+    dz(ie) = dwork_.c[e].cast<cplx>().dot(Xv) + jw * dwork_.d[e].cast<cplx>().dot(Xv);
+    t += N[e] * (dwork_.b[e].cast<cplx>() * z(ie) + work_.b[e].cast<cplx>() * dz(ie));
+  }
+  column(ip(), zero, t, dz);
+  return true;
+}
+
 std::string LimitCycle::invalid(const VectorXd& x) const {
   if (!(x(iA()) > 0.0)) return "amplitude reached zero";
   if (!(x(iw()) > 0.0)) return "frequency reached zero";

@@ -60,6 +60,18 @@ HuntingResult trace_hunting(const model::Model& m, const HuntingOptions& o);
 // reported where its increments change sign (to the resolution of the amplitude grid).
 HuntingResult eigen_hunting(const model::Model& m, const HuntingOptions& o, int steps);
 
+// Nonlinear critical speed without tracing: Ipopt minimises the parameter over the DF
+// limit-cycle equations with the amplitude free in [max(A_min, 1e-3 A_max), A_max] (issue 3).
+// Started from the seed's eigenvalue method at A_start[0] (or 0.1 A_max).
+struct CriticalPoint {
+  bool ok = false;
+  double p = 0.0, A = 0.0, w = 0.0, residual = 0.0;
+  int iterations = 0;
+  bool at_amplitude_bound = false;  // the minimum lies on an amplitude bound, not at a fold
+  std::string status;
+};
+CriticalPoint ipopt_critical(const model::Model& m, const HuntingOptions& o);
+
 // A hunting case file read whole: model, [hunting] options, every key checked.
 struct HuntingCase {
   model::Model model;

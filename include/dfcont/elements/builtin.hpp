@@ -19,6 +19,7 @@ class PiecewiseLinear : public Element {
   double linear_gain() const override { return delta_ > 0.0 ? K1_ : K2_; }
   bool closed_form() const override { return true; }
   cplx sidf(double A, double w) const override;
+  cplx sidf_dA(double A, double w) const override;
   BiasSineDF didf(double B, double A, double w) const override;
   GaussianDF ridf(double m, double sigma, double sigma_dot) const override;
 
@@ -39,6 +40,7 @@ class SpringCoulomb : public Element {
   double linear_gain() const override { return Ks_; }
   bool closed_form() const override { return true; }
   cplx sidf(double A, double w) const override;
+  cplx sidf_dA(double A, double w) const override;
   BiasSineDF didf(double B, double A, double w) const override;
   GaussianDF ridf(double m, double sigma, double sigma_dot) const override;
 
@@ -62,6 +64,7 @@ class Jenkins : public Element {
   double linear_gain() const override { return K_; }
   bool closed_form() const override { return true; }
   cplx sidf(double A, double w) const override;
+  cplx sidf_dA(double A, double w) const override;
   BiasSineDF didf(double B, double A, double w) const override;
   // Caughey narrow-band RIDF (df-reference.md section 6) at w_e = sigma_dot / sigma.
   GaussianDF ridf(double m, double sigma, double sigma_dot) const override;
@@ -84,6 +87,7 @@ class Cubic : public Element {
   double linear_gain() const override { return 0.0; }
   bool closed_form() const override { return true; }
   cplx sidf(double A, double w) const override;
+  cplx sidf_dA(double A, double w) const override;
   BiasSineDF didf(double B, double A, double w) const override;
   GaussianDF ridf(double m, double sigma, double sigma_dot) const override;
 
@@ -102,6 +106,7 @@ class OneSided : public Element {
   double linear_gain() const override { return e_ < 0.0 ? K_ : 0.0; }
   bool closed_form() const override { return true; }
   cplx sidf(double A, double w) const override;
+  cplx sidf_dA(double A, double w) const override;
   BiasSineDF didf(double B, double A, double w) const override;
   GaussianDF ridf(double m, double sigma, double sigma_dot) const override;
   double offset() const { return e_; }

@@ -66,6 +66,11 @@ class Element {
   virtual bool closed_form() const { return false; }
   // Sinusoidal input z = A sin(wt).
   virtual cplx sidf(double A, double w) const;
+  // d sidf / dA, for analytic Jacobians of the quasi-linear problems. Default: central
+  // differences (one-sided next to an amplitude kink).
+  virtual cplx sidf_dA(double A, double w) const;
+  // d sidf / dw: zero unless the law uses the rate; then central differences.
+  virtual cplx sidf_dw(double A, double w) const;
   // Bias plus sinusoid z = B + A sin(wt).
   virtual BiasSineDF didf(double B, double A, double w) const;
   // Gaussian input.

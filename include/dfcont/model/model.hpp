@@ -26,6 +26,7 @@ struct Affine {
   Affine(double v) : c0(v) {}
   Affine(double a, double b, double c) : c0(a), cp(b), cinv(c) {}
   double at(double p) const { return c0 + cp * p + (cinv != 0.0 ? cinv / p : 0.0); }
+  double dp(double p) const { return cp - (cinv != 0.0 ? cinv / (p * p) : 0.0); }
 };
 
 using AffineMatrix = std::vector<std::vector<Affine>>;
@@ -62,6 +63,8 @@ class Model {
   Matrices at(double p) const;
   // Same, into existing storage (no allocation once sized): for residuals in hot loops.
   void at(double p, Matrices& out) const;
+  // Derivatives of every entry with respect to the parameter (analytic Jacobians).
+  void dp(double p, Matrices& out) const;
 
  private:
   std::string name_, units_, parameter_;

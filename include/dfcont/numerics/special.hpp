@@ -7,6 +7,9 @@ namespace dfcont::numerics {
 // f*(g) = (2/pi)(asin g + g sqrt(1-g^2)), odd, = sgn(g) for |g| >= 1 (seed 3-7).
 double fstar(double g);
 
+// df*/dg = (4/pi) sqrt(1 - g^2) inside |g| < 1, zero outside.
+double fstar_prime(double g);
+
 // 1 - f*(g), free of cancellation as g -> 1 (used by deadband and Jenkins at large A).
 double fstar_complement(double g);
 

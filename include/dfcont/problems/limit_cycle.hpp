@@ -22,6 +22,8 @@ class LimitCycle : public continuation::Problem {
   LimitCycle(const model::Model& m, int ref_dof);
   int dim() const override { return 2 * n_ + 1; }
   void residual(const VectorXd& x, VectorXd& F) const override;
+  // Analytic: DF amplitude derivatives through |Z_e|, parameter derivatives of the affine entries.
+  bool jacobian(const VectorXd& x, MatrixXd& J) const override;
   VectorXd scale() const override { return scale_; }
   std::string invalid(const VectorXd& x) const override;
 
@@ -40,7 +42,8 @@ class LimitCycle : public continuation::Problem {
   const model::Model& m_;
   int n_, ref_;
   VectorXd scale_, row_scale_;
-  mutable model::Matrices work_;  // residual scratch: an adapter serves one trace at a time
+  mutable model::Matrices work_, dwork_;  // scratch: an adapter serves one trace at a time
+  void put_column(MatrixXd& J, int col, const VectorXcd& r) const;
 };
 
 // Seed Table 4-1 verdict from perturbing the amplitude by +-xi (relative).
