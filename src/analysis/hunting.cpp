@@ -96,7 +96,7 @@ HuntingResult trace_hunting(const model::Model& m, const HuntingOptions& o) {
       es.ok = true;
       es.x = lc.pack(X0 * (A0 / std::abs(X0(o.ref_dof))), w0, o.p_start);
     } else {
-      es = problems::eigen_method(lc, A0, X_guess, w_guess, p_guess, o.p_min, o.p_max, 1e-5);
+      es = problems::eigen_method(lc, A0, X_guess, w_guess, p_guess, o.p_min, o.p_max, 1e-3);
     }
     if (!es.ok) {
       r.branches.push_back({0, "start", "no limit cycle found at A = " + fmt(A0) + ": " + es.why, A0});

@@ -184,9 +184,11 @@ Stability table41_stability(const LimitCycle& lc, const VectorXd& x, double xi) 
   const model::Matrices mats = lc.model().at(x(lc.ip()));
   const VectorXcd X = lc.X(x);
   Stability s;
-  s.re_plus = critical(mats, w, lc.gains(mats, X * (1 + xi), w)).first.real();
+  // The other eigenvalues move by O(xi) with the perturbation: read them off the A(1 + xi) solve.
+  const auto plus = critical(mats, w, lc.gains(mats, X * (1 + xi), w));
+  s.re_plus = plus.first.real();
   s.re_minus = critical(mats, w, lc.gains(mats, X * (1 - xi), w)).first.real();
-  s.other_max_re = critical(mats, w, lc.gains(mats, X, w)).second;
+  s.other_max_re = plus.second;
   const bool cycle_stable = s.re_plus < 0.0 && s.re_minus > 0.0;
   s.stable = cycle_stable && s.other_max_re < 0.0;
   s.verdict = s.stable ? "stable" : (cycle_stable ? "unstable (other mode)" : "unstable");
@@ -219,10 +221,22 @@ EigenStart eigen_method(const LimitCycle& lc, double A, VectorXcd X, double w, d
               fmt(A);
       return r;
     }
+    // Illinois regula falsi: Re(lambda) is smooth in the parameter, so this needs a handful of
+    // eigenvalue solves where bisection needs dozens.
+    int side = 0;
     for (int k = 0; k < 100 && b - a > 1e-3 * tol * std::fabs(b); ++k) {
-      const double mid = 0.5 * (a + b), fm = least(mid, g, w, nullptr).real();
-      if ((fm < 0) == (fa < 0)) a = mid, fa = fm;
-      else b = mid;
+      const double c = (a * fb - b * fa) / (fb - fa), fc = least(c, g, w, nullptr).real();
+      if (!std::isfinite(fc)) break;
+      if ((fc < 0) == (fa < 0)) {
+        a = c, fa = fc;
+        if (side == -1) fb *= 0.5;
+        side = -1;
+      } else {
+        b = c, fb = fc;
+        if (side == +1) fa *= 0.5;
+        side = +1;
+      }
+      if (fc == 0.0) a = b = c;
     }
     const double pn = 0.5 * (a + b);
     Eigen::VectorXcd v;

@@ -1,0 +1,110 @@
+// One run, three solvers, the same hunting locus (wheelset_deadband): pseudo-arclength
+// continuation (the product), the seed's eigenvalue/eigenvector method (section 4.3) and the
+// seed's LIMCY pattern search (4-4, 4-6), each over the same amplitude range. Prints time per
+// locus and per point, and ratios to continuation measured in this run.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "dfcont/analysis/hunting.hpp"
+#include "dfcont/baselines/limcy.hpp"
+
+using namespace dfcont;
+
+namespace {
+
+template <class F>
+double best_ms(int repeats, F&& f) {
+  double best = 1e300;
+  for (int i = 0; i < repeats; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return best;
+}
+
+struct Row {
+  std::string method;
+  int points = 0, failed = 0;
+  double ms = 0.0, min_p = 0.0;
+};
+
+// LIMCY over an amplitude grid, each search started from the previous solution.
+Row limcy_locus(const analysis::HuntingCase& hc, const std::vector<double>& amps, const analysis::LocusPoint& start) {
+  Row r{"LIMCY pattern search (seed 4.2.1)"};
+  double p = start.p, w = start.w, B = std::abs(start.X(1)) / start.A;
+  r.min_p = 1e300;
+  for (double A : amps) {
+    const auto s = baselines::limcy(hc.model, 0, A, p, w, {A, B * A});
+    if (!s.ok) {
+      ++r.failed;
+      continue;
+    }
+    ++r.points;
+    p = s.p, w = s.w, B = s.amplitudes[1] / A;
+    r.min_p = std::min(r.min_p, s.p);
+  }
+  return r;
+}
+
+}  // namespace
+
+int main() {
+  auto hc = analysis::load_hunting_case(std::string(DFCONT_SOURCE_DIR) + "/cases/wheelset_deadband.ini");
+  hc.options.quiet = true;
+  const auto& o = hc.options;
+
+  analysis::HuntingResult cont;
+  Row c{"continuation (dfcont)"};
+  c.ms = best_ms(20, [&] { cont = analysis::trace_hunting(hc.model, o); });
+  c.points = static_cast<int>(cont.points.size());
+  c.min_p = cont.nonlinear_critical;
+
+  // The baselines step in amplitude over the increasing-amplitude branch of the continued locus.
+  std::vector<double> amps;
+  for (const auto& pt : cont.points)
+    if (pt.branch == 0) amps.push_back(pt.A);
+  std::sort(amps.begin(), amps.end());
+  analysis::HuntingOptions eo = o;
+  eo.A_start = {amps.front()};
+  eo.A_max = amps.back();
+  const int steps = static_cast<int>(amps.size());
+  analysis::HuntingResult eig;
+  Row e{"eigenvalue method (seed 4.3)"};
+  e.ms = best_ms(3, [&] { eig = analysis::eigen_hunting(hc.model, eo, steps); });
+  e.points = static_cast<int>(eig.points.size());
+  e.failed = steps - e.points;
+  e.min_p = eig.nonlinear_critical;
+
+  const analysis::LocusPoint* start = &cont.points.front();
+  for (const auto& pt : cont.points)
+    if (pt.branch == 0 && pt.A == amps.front()) start = &pt;
+  Row l;
+  const double lms = best_ms(3, [&] { l = limcy_locus(hc, amps, *start); });
+  l.ms = lms;
+
+  std::printf("hunting locus of wheelset_deadband, %d amplitudes for the baselines\n", steps);
+  std::printf("%-36s %7s %7s %10s %10s %9s %14s\n", "method", "points", "failed", "ms/locus", "us/point", "ratio",
+              "min speed ft/s");
+  const double ref = c.ms / c.points;
+  for (const Row* r : {&c, &e, &l})
+    std::printf("%-36s %7d %7d %10.3f %10.1f %9.1f %14.6f\n", r->method.c_str(), r->points, r->failed, r->ms,
+                1e3 * r->ms / std::max(r->points, 1), (r->ms / std::max(r->points, 1)) / ref, r->min_p);
+  // The target's locus: the same case traced with smaller steps until it has >= 200 points.
+  analysis::HuntingOptions dense = o;
+  analysis::HuntingResult dr;
+  double dms = 0.0;
+  for (int k = 0; k < 6 && dr.points.size() < 200; ++k) {
+    dense.hmax *= 0.7;
+    dms = best_ms(20, [&] { dr = analysis::trace_hunting(hc.model, dense); });
+  }
+  std::printf("dense locus (hmax %.3g): %zu points, %zu folds, %.3f ms (%.1f us/point)\n", dense.hmax, dr.points.size(),
+              dr.folds.size(), dms, 1e3 * dms / static_cast<double>(dr.points.size()));
+  std::printf("ratio = time per converged point relative to continuation (measured in this run);\n"
+              "continuation locates the fold, the baselines only bracket it on their amplitude grid.\n"
+              "issue-3 target: >= 200 points including folds in <= 2 ms (see the dense locus above).\n");
+  return 0;
+}
