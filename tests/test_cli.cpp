@@ -103,3 +103,25 @@ TEST(Cli, HuntingWritesBranchSummaryAndPlot) {
   EXPECT_EQ(run("hunting /nonexistent.ini", &err), 2);
   EXPECT_NE(err.find("/nonexistent.ini"), std::string::npos) << err;
 }
+
+TEST(Cli, HuntingMatrixModelWithIpopt) {
+  // The matrix-model case through the CLI, with the Ipopt critical speed in the summary; its
+  // value is the traced fold (131.47 ft/s, Table 2-1 wheelset; see test_hunting).
+  const fs::path out = fs::temp_directory_path() / ("dfcont_hunting_ipopt_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  ASSERT_EQ(run("hunting " + std::string(DFCONT_SOURCE_DIR) + "/cases/matrix_wheelset.ini --ipopt --quiet --out " +
+                out.string()),
+            0);
+  std::ifstream js(out / "summary.json");
+  std::stringstream ss;
+  ss << js.rdbuf();
+  const std::string s = ss.str();
+  ASSERT_NE(s.find("\"ipopt_critical\""), std::string::npos);
+  const auto at = s.find("\"speed\"", s.find("\"ipopt_critical\""));
+  EXPECT_NEAR(std::stod(s.substr(s.find(':', at) + 1)), 131.4697, 1e-3);
+  std::string err;
+  EXPECT_EQ(run("hunting " + std::string(DFCONT_SOURCE_DIR) + "/cases/matrix_wheelset.ini --set matrix.C=1/W", &err),
+            2);
+  EXPECT_NE(err.find("matrix.C"), std::string::npos) << err;
+  fs::remove_all(out);
+}
