@@ -125,3 +125,27 @@ TEST(Cli, HuntingMatrixModelWithIpopt) {
   EXPECT_NE(err.find("matrix.C"), std::string::npos) << err;
   fs::remove_all(out);
 }
+
+TEST(Cli, ForcedWritesBranchSummaryPlotAndFoldCurve) {
+  // Duffing hardening case; fold values are asserted in test_forced (issue 4 reference numbers).
+  const fs::path out = fs::temp_directory_path() / ("dfcont_forced_cli_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string c = std::string(DFCONT_SOURCE_DIR) + "/cases/duffing_hardening.ini";
+  ASSERT_EQ(run("forced " + c + " --quiet --out " + out.string()), 0);
+  std::ifstream js(out / "summary.json");
+  std::stringstream ss;
+  ss << js.rdbuf();
+  for (const char* k : {"\"folds\"", "\"jump_up\"", "\"jump_down\"", "\"peak\"", "\"branches\"", "\"stop_reason\"",
+                        "\"units\"", "\"hysteresis\""})
+    EXPECT_NE(ss.str().find(k), std::string::npos) << k;
+  const auto t = dfcont::io::read_table((out / "branch.csv").string());
+  EXPECT_GT(t.column("omega").size(), 100u);
+  EXPECT_GT(fs::file_size(out / "response.svg"), 2000u);
+  ASSERT_EQ(run("forced " + c + " --two-parameter --quiet --out " + out.string()), 0);
+  EXPECT_GT(dfcont::io::read_table((out / "folds.csv").string()).column("omega").size(), 20u);
+  EXPECT_GT(fs::file_size(out / "folds.svg"), 1000u);
+  std::string err;
+  EXPECT_EQ(run("forced " + c + " --sweep sideways", &err), 2);
+  EXPECT_NE(err.find("sideways"), std::string::npos) << err;
+  fs::remove_all(out);
+}

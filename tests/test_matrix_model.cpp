@@ -88,7 +88,7 @@ TEST(MatrixModel, RayleighInAnotherParameter) {
 }
 
 TEST(MatrixModel, BadInputNamesKeyAndValue) {
-  EXPECT_TRUE(test::throws_with([] { one_dof({"matrix.K=1, 2"}); }, {"matrix.K", "2 entries", "1 degrees"}));
+  EXPECT_TRUE(test::throws_with([] { one_dof({"matrix.K=1, 2"}); }, {"matrix.K", "2 entries", "1 expected"}));
   EXPECT_TRUE(test::throws_with([] { one_dof({"matrix.C=1/W"}); }, {"matrix.C", "'W'"}));
   EXPECT_TRUE(test::throws_with([] { one_dof({"element.e.kind=cubic", "element.e.c=1", "element.e.beta=1"}); },
                                 {"[element.e]", "missing key 'b'"}));

@@ -7,10 +7,17 @@
 
 namespace dfcont::cli {
 
+std::string default_out_dir(const std::string& case_path) {
+  std::string stem = case_path.substr(case_path.find_last_of('/') + 1);
+  stem = stem.substr(0, stem.find_last_of('.'));
+  return "out/" + stem;
+}
+
 const std::vector<Command>& commands() {
   static const std::vector<Command> list = {
       {"df", "tabulate an element's describing functions (SIDF, bias, Gaussian) to CSV + SVG", run_df},
       {"hunting", "hunting loci: limit-cycle amplitude versus speed by continuation, folds, stability", run_hunting},
+      {"forced", "forced response versus frequency or input amplitude: jump resonances, fold curve, cusp", run_forced},
   };
   return list;
 }

@@ -18,11 +18,6 @@ using std::numbers::pi;
 
 namespace {
 
-std::string default_out(const std::string& case_path) {
-  std::string stem = case_path.substr(case_path.find_last_of('/') + 1);
-  stem = stem.substr(0, stem.find_last_of('.'));
-  return "out/" + stem;
-}
 
 void write_branch_csv(const std::string& path, const model::Model& m, const analysis::HuntingResult& r) {
   std::vector<std::string> head = {"branch", "point", m.parameter(), "amplitude", "frequency_hz", "omega"};
@@ -76,24 +71,9 @@ io::Json summary_json(const model::Model& m, const analysis::HuntingResult& r) {
 std::string locus_svg(const model::Model& m, const analysis::HuntingResult& r) {
   io::SvgPlot plot("Hunting locus: " + m.name(), m.parameter() + " (" + m.units() + ")",
                    "limit-cycle amplitude of " + m.dofs()[0]);
-  // Split each branch into runs of equal stability: stable solid, unstable dashed.
-  bool labelled_s = false, labelled_u = false;
-  for (std::size_t i = 0; i < r.points.size();) {
-    io::Series s;
-    const bool st = r.points[i].stability.stable;
-    const int br = r.points[i].branch;
-    s.color = st ? io::palette(0) : io::palette(1);
-    s.dashed = !st;
-    if (i > 0 && r.points[i - 1].branch == br) s.x.push_back(r.points[i - 1].p), s.y.push_back(r.points[i - 1].A);
-    while (i < r.points.size() && r.points[i].branch == br && r.points[i].stability.stable == st) {
-      s.x.push_back(r.points[i].p);
-      s.y.push_back(r.points[i].A);
-      ++i;
-    }
-    if (st && !labelled_s) s.label = "stable limit cycle", labelled_s = true;
-    if (!st && !labelled_u) s.label = "unstable limit cycle", labelled_u = true;
-    plot.add(s);
-  }
+  std::vector<io::CurvePoint> pts;
+  for (const auto& p : r.points) pts.push_back({p.branch, p.p, p.A, p.stability.stable});
+  io::add_stability_runs(plot, pts, "stable limit cycle", "unstable limit cycle");
   for (const auto& f : r.folds) plot.mark({f.p, f.A, "fold"});
   if (r.linear.found) plot.mark({r.linear.p, 0.0, "linear critical"});
   return plot.str();
@@ -124,7 +104,7 @@ int run_hunting(const std::vector<std::string>& args) {
   const model::Model& m = hc.model;
   analysis::HuntingOptions& o = hc.options;
   o.quiet = vm.count("quiet") > 0;
-  if (out_dir.empty()) out_dir = default_out(case_path);
+  if (out_dir.empty()) out_dir = default_out_dir(case_path);
   if (method != "continuation" && method != "eigen")
     throw Error("--method '" + method + "' must be continuation or eigen");
   const analysis::HuntingResult r =

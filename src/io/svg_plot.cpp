@@ -159,4 +159,24 @@ std::string SvgPlot::str() const {
   return o;
 }
 
+void add_stability_runs(SvgPlot& plot, const std::vector<CurvePoint>& pts, const std::string& stable_label,
+                        const std::string& unstable_label) {
+  bool labelled_s = false, labelled_u = false;
+  for (std::size_t i = 0; i < pts.size();) {
+    Series s;
+    const bool st = pts[i].stable;
+    const int br = pts[i].branch;
+    s.color = st ? palette(0) : palette(1);
+    s.dashed = !st;
+    if (i > 0 && pts[i - 1].branch == br) s.x.push_back(pts[i - 1].x), s.y.push_back(pts[i - 1].y);
+    for (; i < pts.size() && pts[i].branch == br && pts[i].stable == st; ++i) {
+      s.x.push_back(pts[i].x);
+      s.y.push_back(pts[i].y);
+    }
+    if (st && !labelled_s) s.label = stable_label, labelled_s = true;
+    if (!st && !labelled_u) s.label = unstable_label, labelled_u = true;
+    plot.add(s);
+  }
+}
+
 }  // namespace dfcont::io

@@ -13,6 +13,8 @@ Model::Model(std::string name, std::vector<std::string> dofs, std::string parame
   M.assign(n, AffineVector(n));
   C.assign(n, AffineVector(n));
   K.assign(n, AffineVector(n));
+  Bu.assign(n, AffineVector());
+  Bd.assign(n, AffineVector());
 }
 
 namespace {
@@ -27,7 +29,26 @@ void eval(const AffineVector& a, double p, VectorXd& v, bool derivative) {
   v.resize(static_cast<int>(a.size()));
   for (int i = 0; i < v.size(); ++i) v(i) = value(a[i], p, derivative);
 }
+void eval_rect(const AffineMatrix& a, int rows, int cols, double p, MatrixXd& m, bool derivative) {
+  m.resize(rows, cols);
+  for (int i = 0; i < rows; ++i)
+    for (int j = 0; j < cols; ++j) m(i, j) = value(a[i][j], p, derivative);
+}
+void eval_or_zero(const AffineVector& a, int size, double p, VectorXd& v, bool derivative) {
+  if (a.empty()) v.setZero(size);
+  else eval(a, p, v, derivative);
+}
 void eval_all(const Model& model, double p, Matrices& m, bool derivative) {
+  const int n = model.n(), ni = model.ni();
+  eval_rect(model.Bu, n, ni, p, m.Bu, derivative);
+  eval_rect(model.Bd, n, ni, p, m.Bd, derivative);
+  eval_or_zero(model.lag, ni, p, m.lag, derivative);
+  m.g.resize(model.elements.size());
+  m.gd.resize(model.elements.size());
+  for (std::size_t e = 0; e < model.elements.size(); ++e) {
+    eval_or_zero(model.elements[e].g, ni, p, m.g[e], derivative);
+    eval_or_zero(model.elements[e].gd, ni, p, m.gd[e], derivative);
+  }
   eval(model.M, p, m.M, derivative);
   eval(model.C, p, m.C, derivative);
   eval(model.K, p, m.K, derivative);
@@ -43,13 +64,27 @@ void eval_all(const Model& model, double p, Matrices& m, bool derivative) {
 }
 }  // namespace
 
+void Model::set_inputs(std::vector<std::string> names) {
+  inputs = std::move(names);
+  Bu.assign(dofs_.size(), AffineVector(inputs.size()));
+  Bd.assign(dofs_.size(), AffineVector(inputs.size()));
+  lag.assign(inputs.size(), Affine());
+}
+
 void Model::validate() const {
-  const std::size_t n = dofs_.size();
+  const std::size_t n = dofs_.size(), ni = inputs.size();
   if (n == 0) throw Error("model '" + name_ + "': no degrees of freedom");
   for (const auto& e : elements) {
     if (e.c.size() != n || e.d.size() != n || e.b.size() != n)
       throw Error("model '" + name_ + "': " + e.element->label() + " has input/output vectors of the wrong size");
+    if ((!e.g.empty() && e.g.size() != ni) || (!e.gd.empty() && e.gd.size() != ni))
+      throw Error("model '" + name_ + "': " + e.element->label() + " has " + std::to_string(e.g.size()) +
+                  " input weights for " + std::to_string(ni) + " inputs");
   }
+  bool sized = Bu.size() == n && Bd.size() == n && lag.size() == ni;
+  for (std::size_t i = 0; sized && i < n; ++i) sized = Bu[i].size() == ni && Bd[i].size() == ni;
+  if (!sized)
+    throw Error("model '" + name_ + "': input matrices do not match its " + std::to_string(ni) + " inputs");
   const Matrices m = at(p0_);
   auto finite = [&](const MatrixXd& a, const char* what) {
     for (int i = 0; i < a.rows(); ++i)

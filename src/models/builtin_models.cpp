@@ -18,7 +18,7 @@ namespace {
 std::string num_text(double v) { return fmt(v); }
 
 ElementTerm term(elements::ElementPtr e, model::AffineVector c, model::AffineVector d, model::AffineVector b) {
-  return {std::move(e), std::move(c), std::move(d), std::move(b)};
+  return {std::move(e), std::move(c), std::move(d), std::move(b), {}, {}};
 }
 
 double positive(io::CaseConfig& cfg, const std::string& key, std::optional<double> def = std::nullopt) {

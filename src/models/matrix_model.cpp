@@ -112,29 +112,32 @@ model::AffineVector read_vector(const std::string& text, std::size_t n, const st
                                 const std::string& where) {
   const auto items = split(text, ',');
   if (items.size() != n)
-    throw Error(where + " = '" + text + "' has " + std::to_string(items.size()) + " entries, the model has " +
-                std::to_string(n) + " degrees of freedom");
+    throw Error(where + " = '" + text + "' has " + std::to_string(items.size()) + " entries, " +
+                std::to_string(n) + " expected");
   model::AffineVector v;
   for (std::size_t j = 0; j < n; ++j)
     v.push_back(parse_affine(items[j], p, where + " entry " + std::to_string(j + 1)));
   return v;
 }
 
+// n rows of `cols` entries (square matrices: cols = n).
 model::AffineMatrix read_matrix(io::CaseConfig& cfg, const std::string& key, std::size_t n, const std::string& p,
-                                bool required) {
+                                bool required, std::size_t cols) {
   const std::string where = cfg.where() + ": key '" + key + "'";
   const std::string text = required ? cfg.text(key) : cfg.text(key, "");
-  if (text.empty()) return model::AffineMatrix(n, model::AffineVector(n));
+  if (text.empty()) return model::AffineMatrix(n, model::AffineVector(cols));
   const auto rows = split(text, ';');
   if (rows.size() != n)
     throw Error(where + " has " + std::to_string(rows.size()) + " rows (separated by ';'), the model has " +
                 std::to_string(n) + " degrees of freedom");
   model::AffineMatrix m;
-  for (std::size_t i = 0; i < n; ++i) m.push_back(read_vector(rows[i], n, p, where + " row " + std::to_string(i + 1)));
+  for (std::size_t i = 0; i < n; ++i)
+    m.push_back(read_vector(rows[i], cols, p, where + " row " + std::to_string(i + 1)));
   return m;
 }
 
-model::ElementTerm read_element(io::CaseConfig& cfg, const std::string& section, std::size_t n, const std::string& p) {
+model::ElementTerm read_element(io::CaseConfig& cfg, const std::string& section, std::size_t n, std::size_t ni,
+                                const std::string& p) {
   auto keys = cfg.take_section(section);
   const std::string name = section.substr(std::string("element.").size());
   const std::string where = cfg.where() + ": [" + section + "]";
@@ -155,6 +158,12 @@ model::ElementTerm read_element(io::CaseConfig& cfg, const std::string& section,
   t.c = read_vector(pop("c", zeros), n, p, where + " key 'c'");
   t.d = read_vector(pop("d", zeros), n, p, where + " key 'd'");
   t.b = read_vector(pop("b", ""), n, p, where + " key 'b'");
+  if (ni > 0) {
+    std::string none;
+    for (std::size_t j = 0; j < ni; ++j) none += j ? ", 0" : "0";
+    t.g = read_vector(pop("g", none), ni, p, where + " key 'g'");
+    t.gd = read_vector(pop("gd", none), ni, p, where + " key 'gd'");
+  }
   if (keys.count("file")) keys["file"] = elements::resolve_data_path(keys["file"], cfg.dir());
   try {
     t.element = elements::make_element(kind, name, keys);
@@ -181,10 +190,23 @@ model::Model matrix_model(io::CaseConfig& cfg) {
   }
   const std::size_t n = dofs.size();
   model::Model m(cfg.text("matrix.name", "matrix"), dofs, p, cfg.text("matrix.units", "as given in the case file"));
-  m.M = read_matrix(cfg, "matrix.M", n, p, true);
-  m.C = read_matrix(cfg, "matrix.C", n, p, false);
-  m.K = read_matrix(cfg, "matrix.K", n, p, false);
-  for (const auto& s : cfg.sections("element.")) m.elements.push_back(read_element(cfg, s, n, p));
+  m.M = read_matrix(cfg, "matrix.M", n, p, true, n);
+  m.C = read_matrix(cfg, "matrix.C", n, p, false, n);
+  m.K = read_matrix(cfg, "matrix.K", n, p, false, n);
+  // Inputs (track alignment, forces): Bu u + Bd u' on the right-hand side, lag per input.
+  std::vector<std::string> inputs;
+  for (const auto& u : split(cfg.text("matrix.inputs", ""), ','))
+    if (!u.empty()) inputs.push_back(u);
+  m.set_inputs(inputs);
+  const std::size_t ni = inputs.size();
+  if (ni > 0) {
+    m.Bu = read_matrix(cfg, "matrix.B", n, p, true, ni);
+    m.Bd = read_matrix(cfg, "matrix.Bd", n, p, false, ni);
+    std::string zeros;
+    for (std::size_t j = 0; j < ni; ++j) zeros += j ? ", 0" : "0";
+    m.lag = read_vector(cfg.text("matrix.lag", zeros), ni, p, cfg.where() + ": key 'matrix.lag'");
+  }
+  for (const auto& s : cfg.sections("element.")) m.elements.push_back(read_element(cfg, s, n, ni, p));
   return m;
 }
 

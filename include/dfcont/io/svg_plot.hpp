@@ -45,4 +45,14 @@ std::vector<double> nice_ticks(double lo, double hi, int target = 6);
 // Colours for successive series.
 const std::string& palette(std::size_t i);
 
+// A solution curve drawn in runs of equal stability: stable solid, unstable dashed, each run
+// joined to the previous point of the same branch. Labels the first run of each kind.
+struct CurvePoint {
+  int branch;
+  double x, y;
+  bool stable;
+};
+void add_stability_runs(SvgPlot& plot, const std::vector<CurvePoint>& pts, const std::string& stable_label,
+                        const std::string& unstable_label);
+
 }  // namespace dfcont::io

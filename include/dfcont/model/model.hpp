@@ -1,6 +1,7 @@
 #pragma once
-// One model, two faces:  M q'' + C(p) q' + K(p) q + sum_e b_e f_e(z_e) = 0,
-// z_e = c_e.q + d_e.q'. Entries are affine in p and 1/p, p being the model's
+// One model, two faces:  M q'' + C(p) q' + K(p) q + sum_e b_e f_e(z_e) = Bu u + Bd u',
+// z_e = c_e.q + d_e.q' + g_e.u + gd_e.u', with inputs u_k(t) = u_k0(t - lag_k(p)) (track
+// alignment at each axle: lag = L_k / V). Entries are affine in p and 1/p, p being the model's
 // continuation parameter (speed V for a vehicle). From this one definition come
 // the quasi-linear DF matrices (limit cycles, forced and random response) and the
 // exact nonlinear ODE (time integration).
@@ -36,12 +37,16 @@ struct ElementTerm {
   elements::ElementPtr element;
   AffineVector c, d;  // input z = c.q + d.q'
   AffineVector b;     // where the output force enters the equations
+  AffineVector g, gd;  // input part of z: g.u + gd.u' (empty: none)
 };
 
 // Matrices of the model at one parameter value.
 struct Matrices {
   MatrixXd M, C, K;
   std::vector<VectorXd> c, d, b;  // per element
+  MatrixXd Bu, Bd;                // n x inputs
+  VectorXd lag;                   // per input
+  std::vector<VectorXd> g, gd;    // per element, size inputs
 };
 
 class Model {
@@ -57,6 +62,12 @@ class Model {
 
   AffineMatrix M, C, K;
   std::vector<ElementTerm> elements;
+  // Inputs: names; Bu, Bd are n x inputs; lag has one entry per input.
+  std::vector<std::string> inputs;
+  AffineMatrix Bu, Bd;
+  AffineVector lag;
+  void set_inputs(std::vector<std::string> names);
+  int ni() const { return static_cast<int>(inputs.size()); }
 
   // Checks sizes, finiteness and a symmetric positive-definite mass matrix.
   void validate() const;

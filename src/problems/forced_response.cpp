@@ -1,0 +1,186 @@
+#include "dfcont/problems/forced_response.hpp"
+
+#include <cmath>
+
+#include "dfcont/error.hpp"
+
+namespace dfcont::problems {
+
+using model::MatrixXcd;
+
+namespace {
+// Real 2n x 2n form of a complex n x n matrix on interleaved (Re, Im) pairs.
+MatrixXd real_form(const MatrixXcd& Z) {
+  const int n = static_cast<int>(Z.rows());
+  MatrixXd R(2 * n, 2 * n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      R(2 * i, 2 * j) = Z(i, j).real();
+      R(2 * i, 2 * j + 1) = -Z(i, j).imag();
+      R(2 * i + 1, 2 * j) = Z(i, j).imag();
+      R(2 * i + 1, 2 * j + 1) = Z(i, j).real();
+    }
+  return R;
+}
+}  // namespace
+
+ForcedResponse::ForcedResponse(const model::Model& m, VectorXcd shape, Sweep sweep, double fixed)
+    : m_(m), n_(m.n()), shape_(std::move(shape)), sweep_(sweep), fixed_(fixed) {
+  if (shape_.size() != m.ni())
+    throw Error("forced response: model '" + m.name() + "' has " + std::to_string(m.ni()) + " inputs, " +
+                std::to_string(shape_.size()) + " input weights given");
+  if (m.ni() == 0) throw Error("forced response: model '" + m.name() + "' has no inputs");
+  scale_ = VectorXd::Ones(dim());
+}
+
+VectorXcd ForcedResponse::X(const VectorXd& x) const {
+  VectorXcd X(n_);
+  for (int j = 0; j < n_; ++j) X(j) = cplx(x(2 * j), x(2 * j + 1));
+  return X;
+}
+
+VectorXd ForcedResponse::pack(const VectorXcd& X, double free_value) const {
+  VectorXd x(dim());
+  for (int j = 0; j < n_; ++j) x(2 * j) = X(j).real(), x(2 * j + 1) = X(j).imag();
+  x(ifree()) = free_value;
+  return x;
+}
+
+VectorXcd ForcedResponse::complex_residual(const VectorXcd& Xv, double w, double AR) const {
+  m_.at(m_.parameter_value(), work_);
+  const cplx jw(0.0, w);
+  VectorXcd U(m_.ni());
+  for (int k = 0; k < m_.ni(); ++k) U(k) = AR * shape_(k) * std::exp(-jw * work_.lag(k));
+  VectorXcd r = ((-w * w) * work_.M + work_.K).cast<cplx>() * Xv + jw * (work_.C.cast<cplx>() * Xv) -
+                (work_.Bu.cast<cplx>() * U + jw * (work_.Bd.cast<cplx>() * U));
+  for (std::size_t e = 0; e < m_.elements.size(); ++e) {
+    const cplx z = work_.c[e].cast<cplx>().dot(Xv) + jw * work_.d[e].cast<cplx>().dot(Xv) +
+                   work_.g[e].cast<cplx>().dot(U) + jw * work_.gd[e].cast<cplx>().dot(U);
+    r += m_.elements[e].element->sidf(std::abs(z), w) * z * work_.b[e].cast<cplx>();
+  }
+  return r;
+}
+
+void ForcedResponse::residual(const VectorXd& x, VectorXd& F) const {
+  const VectorXcd r = complex_residual(X(x), w(x), AR(x));
+  F.resize(2 * n_);
+  for (int i = 0; i < n_; ++i) F(2 * i) = r(i).real() / row_scale_, F(2 * i + 1) = r(i).imag() / row_scale_;
+}
+
+MatrixXd ForcedResponse::jacobian_X(const VectorXcd& Xv, double w, double AR) const {
+  MatrixXd J(2 * n_, 2 * n_);
+  const double s = std::max(Xv.norm(), 1e-300);
+  for (int j = 0; j < n_; ++j)
+    for (const cplx unit : {cplx(1.0), cplx(0.0, 1.0)}) {
+      const double h = 1e-6 * s;
+      VectorXcd Xp = Xv, Xm = Xv;
+      Xp(j) += h * unit;
+      Xm(j) -= h * unit;
+      const VectorXcd d = (complex_residual(Xp, w, AR) - complex_residual(Xm, w, AR)) / (2.0 * h);
+      const int col = 2 * j + (unit.imag() != 0.0 ? 1 : 0);
+      for (int i = 0; i < n_; ++i) J(2 * i, col) = d(i).real(), J(2 * i + 1, col) = d(i).imag();
+    }
+  return J;
+}
+
+VectorXcd ForcedResponse::linear_response(double w, double AR) const {
+  const model::Matrices mats = m_.at(m_.parameter_value());
+  const cplx jw(0.0, w);
+  VectorXcd U(m_.ni());
+  for (int k = 0; k < m_.ni(); ++k) U(k) = AR * shape_(k) * std::exp(-jw * mats.lag(k));
+  const auto g = model::linear_gains(m_);
+  MatrixXcd D = model::dynamic_matrix(mats, w, g);
+  VectorXcd rhs = mats.Bu.cast<cplx>() * U + jw * (mats.Bd.cast<cplx>() * U);
+  for (std::size_t e = 0; e < g.size(); ++e)
+    rhs -= g[e] * (mats.g[e].cast<cplx>().dot(U) + jw * mats.gd[e].cast<cplx>().dot(U)) * mats.b[e].cast<cplx>();
+  return D.partialPivLu().solve(rhs);
+}
+
+std::string ForcedResponse::invalid(const VectorXd& x) const {
+  if (!(w(x) > 0.0)) return "frequency reached zero";
+  if (!(AR(x) > 0.0)) return "input amplitude reached zero";
+  return {};
+}
+
+void ForcedResponse::set_reference(const VectorXd& x) {
+  const VectorXcd Xv = X(x);
+  const double mag = std::max(Xv.cwiseAbs().maxCoeff(), 1e-300);
+  for (int j = 0; j < n_; ++j) scale_(2 * j) = scale_(2 * j + 1) = std::max(std::abs(Xv(j)), 1e-6 * mag);
+  scale_(ifree()) = std::fabs(x(ifree()));
+  // Equations in units of the forcing: |(Bu + jw Bd) U| plus the linear restoring force.
+  const model::Matrices mats = m_.at(m_.parameter_value());
+  const double ww = w(x);
+  const double f = (mats.Bu.cwiseAbs() + ww * mats.Bd.cwiseAbs()).sum() * AR(x) * shape_.cwiseAbs().maxCoeff();
+  const double k = (mats.K.cwiseAbs() + ww * mats.C.cwiseAbs() + ww * ww * mats.M.cwiseAbs()).maxCoeff() * mag;
+  row_scale_ = std::max({f, k, 1e-300});
+}
+
+ForcedStability slow_flow_stability(const ForcedResponse& fr, const VectorXd& x) {
+  const double w = fr.w(x), AR = fr.AR(x);
+  const VectorXcd Xv = fr.X(x);
+  const model::Model& m = fr.model();
+  const model::Matrices mats = m.at(m.parameter_value());
+  MatrixXcd T = cplx(0.0, 2.0 * w) * mats.M.cast<cplx>() + mats.C.cast<cplx>();
+  // Rate-input elements add their gain on dX/dt.
+  for (std::size_t e = 0; e < m.elements.size(); ++e) {
+    if (mats.d[e].isZero()) continue;
+    const cplx z = mats.c[e].cast<cplx>().dot(Xv) + cplx(0.0, w) * mats.d[e].cast<cplx>().dot(Xv);
+    T += m.elements[e].element->sidf(std::abs(z), w) * mats.b[e].cast<cplx>() * mats.d[e].cast<cplx>().transpose();
+  }
+  const MatrixXd A = -real_form(T).partialPivLu().solve(fr.jacobian_X(Xv, w, AR));
+  const auto ev = model::eigenvalues(A);
+  ForcedStability s;
+  s.max_re = ev.front().real();
+  s.stable = s.max_re < 0.0;
+  return s;
+}
+
+FoldCurve::FoldCurve(const model::Model& m, VectorXcd shape)
+    : fr_(m, std::move(shape), Sweep::frequency, 1.0), n_(m.n()) {
+  scale_ = VectorXd::Ones(dim());
+}
+
+void FoldCurve::residual(const VectorXd& x, VectorXd& F) const {
+  fr_.set_fixed(x(iAR()));
+  VectorXd Fr;
+  fr_.residual(x.head(2 * n_ + 1), Fr);
+  F.resize(2 * n_ + 1);
+  F.head(2 * n_) = Fr;
+  F(2 * n_) = fr_.jacobian_X(fr_.X(x), x(iw()), x(iAR())).determinant() / det_scale_;
+}
+
+bool FoldCurve::jacobian(const VectorXd& x, MatrixXd& J) const {
+  J.resize(dim() - 1, dim());
+  VectorXd Fp, Fm;
+  for (int j = 0; j < dim(); ++j) {
+    const double h = 1e-5 * scale_(j);
+    VectorXd xp = x, xm = x;
+    xp(j) += h;
+    xm(j) -= h;
+    residual(xp, Fp);
+    residual(xm, Fm);
+    J.col(j) = (Fp - Fm) / (2.0 * h);
+  }
+  return true;
+}
+
+std::string FoldCurve::invalid(const VectorXd& x) const {
+  if (!(x(iw()) > 0.0)) return "frequency reached zero";
+  if (!(x(iAR()) > 0.0)) return "input amplitude reached zero";
+  return {};
+}
+
+void FoldCurve::set_reference(const VectorXd& x) {
+  fr_.set_fixed(x(iAR()));
+  fr_.set_reference(x.head(2 * n_ + 1));
+  scale_.head(2 * n_ + 1) = fr_.scale();
+  scale_(iAR()) = std::fabs(x(iAR()));
+  // The determinant scales like (stiffness x amplitude-free)^(2n): normalise by the product of
+  // the Jacobian's column norms, so the extra equation is O(1) like the others.
+  const MatrixXd J = fr_.jacobian_X(fr_.X(x), x(iw()), x(iAR()));
+  double s = 1.0;
+  for (int j = 0; j < J.cols(); ++j) s *= std::max(J.col(j).norm(), 1e-300);
+  det_scale_ = s;
+}
+
+}  // namespace dfcont::problems

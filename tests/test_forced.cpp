@@ -1,0 +1,114 @@
+// Forced-response branches: Duffing folds (issue 4 reference values from the DF amplitude
+// equation 3-57), slow-flow stability against the fold rule, the cusp against its closed form.
+#include <cmath>
+
+#include "dfcont/analysis/forced.hpp"
+#include "test_util.hpp"
+
+using namespace dfcont;
+
+namespace {
+analysis::ForcedCase load(const std::string& name, std::vector<std::string> sets = {}) {
+  auto fc = analysis::load_forced_case(std::string(DFCONT_SOURCE_DIR) + "/cases/" + name, sets);
+  fc.options.quiet = true;
+  return fc;
+}
+const analysis::Jump& fold(const analysis::ForcedResult& r, const std::string& kind) {
+  for (const auto& f : r.folds)
+    if (f.kind == kind) return f;
+  throw Error("no " + kind);
+}
+}  // namespace
+
+TEST(Forced, DuffingHardeningJumps) {
+  // Issue 4: DF folds 1.21609809 (A 1.53145402, jump up) and 1.40042939 (A 3.56058584, jump down).
+  const auto fc = load("duffing_hardening.ini");
+  const auto r = analysis::trace_forced(fc.model, fc.options);
+  ASSERT_EQ(r.folds.size(), 2u);
+  EXPECT_NEAR(fold(r, "jump_up").w, 1.21609809, 1e-8);
+  EXPECT_NEAR(fold(r, "jump_up").amplitude, 1.53145402, 1e-8);
+  EXPECT_NEAR(fold(r, "jump_down").w, 1.40042939, 1e-8);
+  EXPECT_NEAR(fold(r, "jump_down").amplitude, 3.56058584, 1e-8);
+  for (const auto& p : r.points) EXPECT_LE(p.residual, 1e-12);
+}
+
+TEST(Forced, DuffingSofteningJumps) {
+  // Issue 4: folds 0.85945160 and 0.89251353; the curve leans left, so the high fold jumps down.
+  const auto fc = load("duffing_softening.ini");
+  const auto r = analysis::trace_forced(fc.model, fc.options);
+  ASSERT_EQ(r.folds.size(), 2u);
+  EXPECT_NEAR(fold(r, "jump_down").w, 0.85945160, 1e-8);
+  EXPECT_NEAR(fold(r, "jump_up").w, 0.89251353, 1e-8);
+  EXPECT_GT(fold(r, "jump_down").amplitude, fold(r, "jump_up").amplitude);
+}
+
+TEST(Forced, PointsSatisfyTheAmplitudeEquation) {
+  // Seed 3-57: a^2 [(k - m w^2 + 3/4 beta a^2)^2 + (c w)^2] = F0^2 at every branch point.
+  const auto fc = load("duffing_hardening.ini");
+  const auto r = analysis::trace_forced(fc.model, fc.options);
+  for (const auto& p : r.points) {
+    const double a = p.amplitude, w = p.w, u = 1.0 - w * w + 0.75 * 0.1 * a * a;
+    EXPECT_TRUE(test::near_rel(a * a * (u * u + 0.01 * w * w), 0.25, 1e-10)) << "w = " << w;
+  }
+}
+
+TEST(Forced, MiddleBranchUnstableAndStabilityFlipsAtFolds) {
+  // Averaging theory: the middle branch of the S-curve is a saddle; stability changes exactly at
+  // the folds in w (sign changes of dw/ds along the branch), and nowhere else.
+  for (const char* name : {"duffing_hardening.ini", "duffing_softening.ini"}) {
+    const auto fc = load(name);
+    const auto r = analysis::trace_forced(fc.model, fc.options);
+    int flips = 0, turns = 0, unstable = 0;
+    for (std::size_t i = 1; i < r.points.size(); ++i) {
+      flips += r.points[i].stability.stable != r.points[i - 1].stability.stable;
+      unstable += !r.points[i].stability.stable;
+      if (i + 1 < r.points.size())
+        turns += (r.points[i].w - r.points[i - 1].w) * (r.points[i + 1].w - r.points[i].w) < 0;
+    }
+    EXPECT_EQ(flips, 2) << name;
+    EXPECT_EQ(turns, 2) << name;
+    EXPECT_GT(unstable, 5) << name;
+    // Every unstable point lies between the two fold frequencies (the middle branch).
+    const double lo = std::min(r.folds[0].w, r.folds[1].w), hi = std::max(r.folds[0].w, r.folds[1].w);
+    for (const auto& p : r.points)
+      if (!p.stability.stable) { EXPECT_TRUE(p.w >= lo - 1e-9 && p.w <= hi + 1e-9) << name << " w = " << p.w; }
+  }
+}
+
+TEST(Forced, CuspOfTheHardeningCase) {
+  // Closed form from 3-57: with G(s) = s[(u + q s)^2 + c^2 w^2] - F^2, s = a^2, u = k - m w^2,
+  // q = 3 beta / 4, the cusp has G = G_s = G_ss = 0: u = -sqrt(3) c w, q s = 2 c w / sqrt(3), so
+  // m w^2 - sqrt(3) c w - k = 0 and F^2 = 8 c^3 w^3 / (3 sqrt(3) q).
+  const auto fc = load("duffing_hardening.ini");
+  const auto c = analysis::fold_curve(fc.model, fc.options);
+  ASSERT_TRUE(c.cusp_found);
+  const double cc = 0.1, q = 0.075, w = (std::sqrt(3.0) * cc + std::sqrt(3 * cc * cc + 4.0)) / 2.0;
+  EXPECT_NEAR(c.cusp.w, w, 1e-7);
+  EXPECT_NEAR(c.cusp.AR, std::sqrt(8 * std::pow(cc * w, 3) / (3 * std::sqrt(3.0) * q)), 1e-7);
+  EXPECT_NEAR(c.cusp.amplitude, std::sqrt(2 * cc * w / (std::sqrt(3.0) * q)), 1e-6);
+  // Both fold-curve branches end at the amplitude bound, above the cusp.
+  for (const auto& p : c.points) EXPECT_GE(p.AR, c.cusp.AR * (1 - 1e-9));
+}
+
+TEST(Forced, AmplitudeSweepMatchesTheFrequencySweep) {
+  // At fixed w = 1.3 (inside the hysteresis interval) the amplitude sweep folds twice in A_R, and
+  // at A_R = 0.5 it passes through three responses, as the frequency sweep does at w = 1.3.
+  const auto fc = load("duffing_hardening.ini", {"sweep=amplitude", "frequency=1.3", "AR_max=1.0"});
+  const auto r = analysis::trace_forced(fc.model, fc.options);
+  EXPECT_EQ(r.folds.size(), 2u);
+  int crossings = 0;
+  for (std::size_t i = 1; i < r.points.size(); ++i)
+    crossings += (r.points[i].AR - 0.5) * (r.points[i - 1].AR - 0.5) <= 0;
+  for (const auto& p : r.points) {  // 3-57 at each point's own input amplitude
+    const double a = p.amplitude, u = 1.0 - 1.69 + 0.075 * a * a;
+    EXPECT_TRUE(test::near_rel(a * a * (u * u + 0.01 * 1.69), p.AR * p.AR, 1e-10));
+  }
+  EXPECT_EQ(crossings, 3);
+}
+
+TEST(Forced, BadInput) {
+  EXPECT_TRUE(test::throws_with([] { load("duffing_hardening.ini", {"w_max=0.1"}); }, {"forced.w_max", "0.1"}));
+  EXPECT_TRUE(test::throws_with([] { load("duffing_hardening.ini", {"amplitude=-1"}); }, {"forced.amplitude"}));
+  EXPECT_TRUE(test::throws_with([] { load("duffing_hardening.ini", {"sweep=sideways"}); }, {"sideways"}));
+  EXPECT_TRUE(test::throws_with([] { load("wheelset_deadband.ini"); }, {"forced"}));
+}
