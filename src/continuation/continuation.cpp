@@ -230,6 +230,7 @@ class Tracer {
         return "reached " + (bd.name.empty() ? "unknown " + std::to_string(bd.index) : bd.name) + " = " + fmt(edge);
       }
       push(b, c, tn);
+      rescale(b, xn);
       if (o_.detect_loop && b.points.size() > 8 && (c.x - ys_.front()).norm() < 0.5 * h &&
           far_ > 4.0 * o_.hmin)
         return "branch closed on itself (returned to the start point)";
@@ -237,6 +238,19 @@ class Tracer {
       if (c.iterations <= 3) h = std::min(1.5 * h, o_.hmax);
       else if (c.iterations >= 7) h *= 0.7;
     }
+  }
+
+  // Switches to the problem's new scales: stored points and tangents move to the new coordinates.
+  void rescale(Branch& b, const VectorXd& x) {
+    VectorXd next;
+    if (!sp_.p.rescale(x, sp_.s, next) || next.size() != sp_.s.size() || !finite(next) || next.minCoeff() <= 0.0)
+      return;
+    const VectorXd ratio = sp_.s.cwiseQuotient(next);
+    for (auto& y : ys_) y = y.cwiseProduct(ratio);
+    for (auto& pt : b.points) pt.tangent = pt.tangent.cwiseProduct(ratio).normalized();
+    far_ = 0.0;
+    for (const auto& y : ys_) far_ = std::max(far_, (y - ys_.front()).norm());
+    sp_.s = next;
   }
 
   Point make_point(const Correction& c, const VectorXd& t) const {

@@ -58,6 +58,7 @@ Wheelset read_wheelset(io::CaseConfig& cfg) {
 // negative yaw stiffness -W delta0 a, lateral spring + Coulomb, yaw spring + slider.
 Model wheelset_base(const std::string& name, const Wheelset& w) {
   Model m(name, {"y_w", "psi_w"}, "V", "ft, rad, s, lb, slug");
+  m.set_inputs({"y_R"});  // lateral track alignment
   m.M[0][0] = w.mw;
   m.M[1][1] = w.Iwz;
   m.C[0][0] = Affine(0, 0, 2 * w.f11);
@@ -81,9 +82,13 @@ Model wheelset_deadband(io::CaseConfig& cfg) {
   Model m = wheelset_base("wheelset_deadband", w);
   m.K[0][0] = w.W * (D1 + a1) / w.a;
   m.K[1][0] = 2 * w.f33 * w.a * lam / w.r0;
-  m.elements.insert(m.elements.begin(),
-                    term(elements::make_element("deadband", "flange", {{"K", num_text(KR)}, {"delta", num_text(dR)}}),
-                         {1, 0}, {0, 0}, {1, 0}));
+  // Track alignment y_R: the geometry terms act on y_w - y_R (right-hand sides of 2-15, 2-16).
+  m.Bu[0][0] = m.K[0][0];
+  m.Bu[1][0] = m.K[1][0];
+  ElementTerm flange = term(elements::make_element("deadband", "flange", {{"K", num_text(KR)}, {"delta", num_text(dR)}}),
+                            {1, 0}, {0, 0}, {1, 0});
+  flange.g = {-1.0};  // flange contact is relative to the rail
+  m.elements.insert(m.elements.begin(), flange);
   return m;
 }
 
@@ -96,11 +101,13 @@ Model wheelset_geometry(io::CaseConfig& cfg) {
   const std::map<std::string, std::string> common = {
       {"file", file}, {"a", num_text(w.a)}, {"W", num_text(w.W)}, {"interp", interp}, {"extrapolation", "linear"}};
   auto with = [&](const char* q) { auto p = common; p["quantity"] = q; return p; };
-  m.elements.insert(m.elements.begin(),
-                    {term(elements::make_element("wheelrail", "gravitational", with("gravitational")), {1, 0}, {0, 0},
-                          {1, 0}),
-                     term(elements::make_element("wheelrail", "conicity", with("conicity")), {1, 0}, {0, 0},
-                          {0, 2 * w.f33 * w.a / w.r0})});
+  // Both geometry functions take y_w - y_R (seed section 2.7: the argument becomes y_W - y_R).
+  std::vector<ElementTerm> geometry = {
+      term(elements::make_element("wheelrail", "gravitational", with("gravitational")), {1, 0}, {0, 0}, {1, 0}),
+      term(elements::make_element("wheelrail", "conicity", with("conicity")), {1, 0}, {0, 0},
+           {0, 2 * w.f33 * w.a / w.r0})};
+  for (auto& g : geometry) g.g = {-1.0};
+  m.elements.insert(m.elements.begin(), geometry.begin(), geometry.end());
   return m;
 }
 

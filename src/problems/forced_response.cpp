@@ -96,9 +96,37 @@ VectorXcd ForcedResponse::linear_response(double w, double AR) const {
   return D.partialPivLu().solve(rhs);
 }
 
+bool ForcedResponse::rescale(const VectorXd& x, const VectorXd& current, VectorXd& next) const {
+  const VectorXcd Xv = X(x);
+  const double mag = std::max(Xv.cwiseAbs().maxCoeff(), 1e-300);
+  next = current;
+  bool changed = false;
+  for (int j = 0; j < n_; ++j) {
+    const double s = std::max(std::abs(Xv(j)), 1e-6 * mag);
+    if (s > 2.0 * current(2 * j) || s < 0.5 * current(2 * j)) changed = true;
+    next(2 * j) = next(2 * j + 1) = s;
+  }
+  return changed;
+}
+
 std::string ForcedResponse::invalid(const VectorXd& x) const {
   if (!(w(x) > 0.0)) return "frequency reached zero";
   if (!(AR(x) > 0.0)) return "input amplitude reached zero";
+  // An element whose DF grows without bound at zero amplitude (Coulomb friction) cannot be
+  // followed to zero input: the physical motion there is stick, which a single sinusoid misses.
+  const VectorXcd Xv = X(x);
+  const double ww = w(x), mag = Xv.cwiseAbs().maxCoeff();
+  m_.at(m_.parameter_value(), work_);
+  VectorXcd U(m_.ni());
+  for (int k = 0; k < m_.ni(); ++k) U(k) = AR(x) * shape_(k) * std::exp(cplx(0.0, -ww) * work_.lag(k));
+  for (std::size_t e = 0; e < m_.elements.size(); ++e) {
+    const cplx z = work_.c[e].cast<cplx>().dot(Xv) + cplx(0.0, ww) * work_.d[e].cast<cplx>().dot(Xv) +
+                   work_.g[e].cast<cplx>().dot(U) + cplx(0.0, ww) * work_.gd[e].cast<cplx>().dot(U);
+    const auto& el = *m_.elements[e].element;
+    const double tiny = 1e-7 * std::max(mag, AR(x));
+    if (std::abs(z) < tiny && std::abs(el.sidf(1e-3 * tiny, ww)) > 100.0 * std::abs(el.sidf(tiny, ww)) + 1e-300)
+      return "the input amplitude of " + el.label() + " vanishes and its DF is singular there (stick of a friction element)";
+  }
   return {};
 }
 

@@ -21,6 +21,9 @@ class Problem {
   virtual bool jacobian(const VectorXd& /*x*/, MatrixXd& /*J*/) const { return false; }
   // Typical magnitude of each unknown: the core works in x / scale.
   virtual VectorXd scale() const { return VectorXd::Ones(dim()); }
+  // Optional: new typical magnitudes at a converged point, for branches whose unknowns grow by
+  // orders of magnitude (forced response through a resonance). Return true to switch to `next`.
+  virtual bool rescale(const VectorXd& /*x*/, const VectorXd& /*current*/, VectorXd& /*next*/) const { return false; }
   // Optional validity check of a converged point (e.g. amplitudes positive); empty = valid.
   virtual std::string invalid(const VectorXd& /*x*/) const { return {}; }
 };

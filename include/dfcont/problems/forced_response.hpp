@@ -28,6 +28,8 @@ class ForcedResponse : public continuation::Problem {
   void residual(const VectorXd& x, VectorXd& F) const override;
   VectorXd scale() const override { return scale_; }
   std::string invalid(const VectorXd& x) const override;
+  // Follows the response magnitude of each DOF (it grows by orders of magnitude at resonance).
+  bool rescale(const VectorXd& x, const VectorXd& current, VectorXd& next) const override;
 
   int ifree() const { return 2 * n_; }
   double w(const VectorXd& x) const { return sweep_ == Sweep::frequency ? x(ifree()) : fixed_; }
