@@ -7,3 +7,6 @@ target_link_libraries(dfcont_bench PRIVATE dfcont benchmark::benchmark benchmark
 add_executable(dfcont_bench_ratios ${CMAKE_CURRENT_SOURCE_DIR}/ratios/hunting_ratios.cpp)
 target_compile_options(dfcont_bench_ratios PRIVATE ${DFCONT_WARNINGS} -Wno-conversion)
 target_link_libraries(dfcont_bench_ratios PRIVATE dfcont)
+add_executable(dfcont_bench_forced ${CMAKE_CURRENT_SOURCE_DIR}/ratios/forced_ratios.cpp)
+target_compile_options(dfcont_bench_forced PRIVATE ${DFCONT_WARNINGS} -Wno-conversion)
+target_link_libraries(dfcont_bench_forced PRIVATE dfcont)

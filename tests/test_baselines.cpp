@@ -31,3 +31,27 @@ TEST(Baselines, LimcyNeedsSingleDofElements) {
   EXPECT_TRUE(test::throws_with([&] { baselines::limcy(L.model, 0, 0.01, 130, 13, {0.01, 0.001}); },
                                 {"LIMCY", "flange", "exactly one DOF"}));
 }
+
+#include "dfcont/analysis/forced.hpp"
+#include "dfcont/baselines/seed_forced.hpp"
+
+TEST(Baselines, SeedForcedIterationsAgreeWhereTheyConverge) {
+  // Seed 6-5 and 6-12 stepped in frequency on the hardening Duffing case. Wherever they report
+  // convergence the response satisfies the amplitude equation 3-57; away from resonance both
+  // converge (the seed: "within 3 or 4 iterations" off resonance).
+  auto fc = analysis::load_forced_case(std::string(DFCONT_SOURCE_DIR) + "/cases/duffing_hardening.ini");
+  problems::ForcedResponse fr(fc.model, Eigen::VectorXcd::Ones(1), problems::Sweep::frequency, 0.5);
+  std::vector<double> grid;
+  for (int i = 0; i <= 140; ++i) grid.push_back(0.2 + 0.02 * i);
+  for (auto method : {baselines::SeedForced::direct_substitution, baselines::SeedForced::approximate_newton}) {
+    const auto s = baselines::seed_sweep(fr, grid, 0.5, method);
+    for (std::size_t i = 0; i < s.w.size(); ++i) {
+      if (!s.at[i].ok) continue;
+      const double a = std::abs(s.at[i].X(0)), w = s.w[i], u = 1.0 - w * w + 0.075 * a * a;
+      EXPECT_TRUE(test::near_rel(a * a * (u * u + 0.01 * w * w), 0.25, 1e-6)) << "w = " << w;
+    }
+    EXPECT_TRUE(s.at.front().ok);  // w = 0.2
+    EXPECT_TRUE(s.at.back().ok);   // w = 3.0
+    EXPECT_GT(s.converged, 50);
+  }
+}

@@ -13,6 +13,7 @@
 using namespace dfcont::elements;
 using dfcont::test::make;
 using dfcont::test::near_rel;
+using dfcont::test::near_rel_c;
 using dfcont::test::throws_with;
 
 namespace {
@@ -104,4 +105,27 @@ TEST(Tabulated, BadTables) {
   EXPECT_TRUE(throws_with([&] { make("tabulated", {{"file", d + "/nonmonotone.csv"}, {"f", "g"}}); },
                           {"no column 'g'"}));
   EXPECT_TRUE(throws_with([&] { make("tabulated", {{"interp", "spline"}}); }, {"interp", "spline"}));
+}
+
+TEST(Tabulated, ClosedFormSidfMatchesQuadrature) {
+  // Linear tables: the closed form (exact integral of the piecewise-linear law) against the
+  // numeric Fourier quadrature split at the knots, over amplitudes on, between and beyond knots.
+  const std::string geo = std::string(DFCONT_SOURCE_DIR) + "/cases/data/synthetic_wheelrail.csv";
+  std::vector<ElementPtr> tables = {
+      make("wheelrail", {{"file", geo}, {"quantity", "conicity"}}),
+      make("wheelrail", {{"file", geo}, {"quantity", "gravitational"}}),
+      std::make_shared<Tabulated>("t", "tabulated", std::vector<double>{-1, 0, 0.5, 2},
+                                  std::vector<double>{-3, 0, 1, 1.5}, Interp::linear, Extrap::constant, "inline"),
+      std::make_shared<Tabulated>("t", "tabulated", std::vector<double>{-1, 0, 0.5, 2},
+                                  std::vector<double>{-3, 0, 1, 1.5}, Interp::linear, Extrap::linear, "inline")};
+  for (const auto& e : tables) {
+    ASSERT_TRUE(e->closed_form());
+    for (double A : {1e-4, 0.01, 0.02, 0.025, 0.03, 0.05, 0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0, 10.0}) {
+      const cplx c = e->sidf(A, 1.0), n = numeric_sidf(*e, A, 1.0);
+      EXPECT_TRUE(near_rel_c(c, n, 1e-10, 1e-12 * std::abs(e->sidf(1.0, 1.0)))) << e->label() << " A = " << A;
+    }
+  }
+  // PCHIP tables keep the numeric path.
+  Tabulated pc("t", "tabulated", {0, 1, 2}, {0, 1, 1}, Interp::pchip, Extrap::constant, "inline");
+  EXPECT_FALSE(pc.closed_form());
 }

@@ -1,6 +1,7 @@
 #include "dfcont/elements/tabulated.hpp"
 
 #include <algorithm>
+#include <numbers>
 #include <cmath>
 
 #include "dfcont/error.hpp"
@@ -94,6 +95,32 @@ double Tabulated::force(double z, double, const double*) const {
   const double t2 = t * t, t3 = t2 * t;
   return (2 * t3 - 3 * t2 + 1) * f_[i] + (t3 - 2 * t2 + t) * h * d_[i] + (-2 * t3 + 3 * t2) * f_[i + 1] +
          (t3 - t2) * h * d_[i + 1];
+}
+
+cplx Tabulated::sidf(double A, double w) const {
+  if (interp_ != Interp::linear) return Element::sidf(A, w);
+  check_sine(0.0, A, w);
+  if (A == 0.0) return slope(0.0);
+  if (extrap_ == Extrap::error && (-A < x_.front() || A > x_.back())) force(-A < x_.front() ? -A : A, 0.0, nullptr);
+  // N = (2 / (pi A^2)) int_{-A}^{A} f(z) z / sqrt(A^2 - z^2) dz, and on each linear piece
+  // f = alpha + s z:  int z/sqrt = -sqrt(A^2 - z^2),  int z^2/sqrt = (A^2/2) asin(z/A) - (z/2) sqrt(A^2 - z^2).
+  auto prim = [A](double alpha, double s, double z) {
+    const double u = std::clamp(z / A, -1.0, 1.0), r = A * std::sqrt((1.0 - u) * (1.0 + u));
+    return -alpha * r + s * (0.5 * A * A * std::asin(u) - 0.5 * z * r);
+  };
+  auto piece = [&](double a, double b) {
+    const double zm = 0.5 * (a + b), s = slope(zm), alpha = force(zm, 0.0, nullptr) - s * zm;
+    return prim(alpha, s, b) - prim(alpha, s, a);
+  };
+  double sum = 0.0, a = -A;
+  for (double k : x_) {
+    if (k <= -A) continue;
+    if (k >= A) break;
+    sum += piece(a, k);
+    a = k;
+  }
+  sum += piece(a, A);
+  return 2.0 * sum / (std::numbers::pi * A * A);
 }
 
 double Tabulated::slope(double z) const {

@@ -1,7 +1,8 @@
 #pragma once
 // A law f(z) given as a table: strictly increasing grid, linear or monotone
 // cubic (Fritsch-Carlson PCHIP) interpolation, and a declared extrapolation.
-// Its DFs come from the numeric path, split at the knots.
+// With linear interpolation its SIDF is closed form (exact for the piecewise-linear law);
+// the other DFs, and PCHIP tables, come from the numeric path split at the knots.
 #include <string>
 #include <vector>
 
@@ -24,6 +25,8 @@ class Tabulated : public Element {
   double force(double z, double zdot, const double* s) const override;
   std::vector<double> kinks() const override { return x_; }
   double linear_gain() const override { return slope(0.0); }
+  bool closed_form() const override { return interp_ == Interp::linear; }
+  cplx sidf(double A, double w) const override;
   double slope(double z) const;
   double lower() const { return x_.front(); }
   double upper() const { return x_.back(); }

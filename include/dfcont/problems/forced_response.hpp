@@ -40,6 +40,7 @@ class ForcedResponse : public continuation::Problem {
   void set_fixed(double v) { fixed_ = v; }
   double fixed() const { return fixed_; }
   const model::Model& model() const { return m_; }
+  const VectorXcd& shape() const { return shape_; }
 
   // Complex residual r(X; w, A_R), unscaled.
   VectorXcd complex_residual(const VectorXcd& X, double w, double AR) const;
