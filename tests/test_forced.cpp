@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "dfcont/analysis/forced.hpp"
+#include "dfcont/models/builtin_models.hpp"
 #include "test_util.hpp"
 
 using namespace dfcont;
@@ -111,4 +112,25 @@ TEST(Forced, BadInput) {
   EXPECT_TRUE(test::throws_with([] { load("duffing_hardening.ini", {"amplitude=-1"}); }, {"forced.amplitude"}));
   EXPECT_TRUE(test::throws_with([] { load("duffing_hardening.ini", {"sweep=sideways"}); }, {"sideways"}));
   EXPECT_TRUE(test::throws_with([] { load("wheelset_deadband.ini"); }, {"forced"}));
+}
+
+TEST(Forced, AxleTimeDelaysShiftThePhase) {
+  // Two identical oscillators, the second driven by the same input delayed by L/V (seed 2.7.5:
+  // U_i = exp(-j w L_i / V)). Linear closed form: X_2 = X_1 exp(-j w L / V), |X| = 1/|k - w^2 + j c w|.
+  io::CaseConfig cfg("", {"model.type=matrix", "model.V=50", "matrix.dofs=a, b", "matrix.M=1, 0; 0, 1",
+                          "matrix.C=0.2, 0; 0, 0.2", "matrix.K=4, 0; 0, 4", "matrix.inputs=front, rear",
+                          "matrix.B=1, 0; 0, 1", "matrix.lag=0, 25/V", "element.s.kind=cubic", "element.s.c=1, 0",
+                          "element.s.b=1, 0", "element.s.beta=0", "forced.w_min=0.5", "forced.w_max=5",
+                          "forced.amplitude=1"});
+  auto m = models::build_model(cfg);
+  auto o = analysis::ForcedOptions::read(cfg, m);
+  cfg.finish();
+  o.quiet = true;
+  const auto r = analysis::trace_forced(m, o);
+  ASSERT_GT(r.points.size(), 20u);
+  for (const auto& p : r.points) {
+    const std::complex<double> h = 1.0 / std::complex<double>(4 - p.w * p.w, 0.2 * p.w);
+    EXPECT_TRUE(test::near_rel_c(p.X(0), h, 1e-10)) << p.w;
+    EXPECT_TRUE(test::near_rel_c(p.X(1), h * std::exp(std::complex<double>(0, -p.w * 0.5)), 1e-10)) << p.w;
+  }
 }
