@@ -38,6 +38,7 @@ class SpringCoulomb : public Element {
   double force(double z, double zdot, const double* s) const override;
   std::vector<double> rate_kinks() const override { return {0.0}; }
   double linear_gain() const override { return Ks_; }
+  double coulomb_level() const override { return F0_; }
   bool closed_form() const override { return true; }
   cplx sidf(double A, double w) const override;
   cplx sidf_dA(double A, double w) const override;
@@ -62,6 +63,7 @@ class Jenkins : public Element {
   void reset(double z_center, double* s) const override { s[0] = z_center; }
   std::vector<double> amplitude_kinks() const override { return {psi0_}; }
   double linear_gain() const override { return K_; }
+  double play_width() const override { return psi0_; }
   bool closed_form() const override { return true; }
   cplx sidf(double A, double w) const override;
   cplx sidf_dA(double A, double w) const override;

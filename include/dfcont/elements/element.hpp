@@ -53,6 +53,12 @@ class Element {
   virtual void state_rate(double /*z*/, double /*zdot*/, const double* /*s*/, double* /*ds*/) const {}
   // Internal state of a cycle centred at z_center, before any slip.
   virtual void reset(double /*z_center*/, double* /*s*/) const {}
+  // ---- what time integration needs to treat the law exactly (events instead of chattering)
+  // F0 of a Coulomb part F0 sgn(zdot); force(z, 0) is then the rest of the law.
+  virtual double coulomb_level() const { return 0.0; }
+  // Half-width of a play operator (slider of a spring-slider): the state s yields when
+  // |z - s| reaches it and then follows z.
+  virtual double play_width() const { return 0.0; }
   // Values of z (and of zdot) where the law is not smooth: quadrature breakpoints.
   virtual std::vector<double> kinks() const { return {}; }
   virtual std::vector<double> rate_kinks() const { return {}; }

@@ -1,0 +1,93 @@
+#pragma once
+// The exact nonlinear equations of a model as a first-order hybrid ODE, generated from the same
+// definition as the DF system (never written a second time):
+//   y = [q, q', s],  M q'' = Bu u + Bd u' - C q' - K q - sum_e b_e f_e(z_e, z_e', s_e),
+//   z_e = c_e.q + d_e.q' + g_e.u + gd_e.u'.
+// Non-smooth laws are integrated as modes with switching functions, not by smoothing:
+// Coulomb parts stick (a constraint z_e' = 0 with its force solved for) while that force stays
+// below F0 and slip otherwise; play operators (series spring-slider) are elastic or sliding;
+// kinks of position laws (deadband contact/release, stops) are located as roots. A regularised
+// mode (F0 tanh(z'/eps)) exists for comparison.
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+#include "dfcont/model/model.hpp"
+
+namespace dfcont::simulation {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+struct OdeOptions {
+  bool regularised = false;  // Coulomb parts as F0 tanh(z'/eps) instead of stick/slip modes
+  double eps = 1e-4;         // regularisation width (input-rate units)
+};
+
+// u_k(t) = AR shape_k cos(w (t - lag_k)): the DF input A_R shape e^{-jw lag} as a time signal.
+struct Input {
+  double w = 0.0, AR = 0.0;
+  std::vector<double> shape;  // per model input (empty: all 1)
+};
+
+class HybridOde {
+ public:
+  HybridOde(const model::Model& m, const OdeOptions& o = {});
+  int size() const { return 2 * n_ + ns_; }
+  int n() const { return n_; }
+  int nroots() const { return static_cast<int>(kinks_.size() + frictions_.size() + 2 * plays_.size()); }
+
+  void set_input(const Input& in);
+  // Parameter p(t) = p0 + rate t (a speed ramp when rate != 0).
+  void set_parameter(double p0, double rate = 0.0) { p0_ = p0, rate_ = rate; }
+  double parameter(double t) const { return p0_ + rate_ * t; }
+
+  void rhs(double t, const double* y, double* dy);
+  void roots(double t, const double* y, double* g);
+  // Chooses consistent modes at (t, y): at the start (found = nullptr) or after the roots flagged
+  // in `found` (CVODE's root info). May move slider states onto their yield surface.
+  void update_modes(double t, double* y, const int* found);
+
+  // Initial state from DOF positions and velocities (sliders centred).
+  std::vector<double> initial_state(const VectorXd& q, const VectorXd& v) const;
+  // Element input z_e at a state (for energy and loop tests).
+  double element_input(int e, double t, const double* y);
+  double element_force(int e, double t, const double* y);
+  int stuck_count() const;
+
+ private:
+  struct Friction {
+    int e;
+    double F0;
+    int mode = 1;  // +-1: slipping with that sign, 0: stuck
+    double lambda = 0.0;  // friction force while stuck
+    bool can_stick = true;  // false when its input is a prescribed signal only
+  };
+  struct Play {
+    int e, state;
+    double width;
+    int mode = 0;  // 0 elastic, +-1 sliding
+  };
+  struct Kink {
+    int e;
+    double at;
+  };
+  void evaluate(double t, const double* y);  // fills z_, zd_, R (all but stuck friction), inputs
+  void solve_stuck();                        // lambda of stuck elements, accelerations
+  int friction_of(int e) const;
+
+  const model::Model& m_;
+  OdeOptions o_;
+  int n_, ns_ = 0;
+  double p0_ = 0.0, rate_ = 0.0;
+  Input in_;
+  std::vector<Friction> frictions_;
+  std::vector<Play> plays_;
+  std::vector<Kink> kinks_;
+  std::vector<int> state_of_;  // element -> first state index (-1: none)
+  // Scratch.
+  model::Matrices mats_;
+  VectorXd u_, ud_, udd_, z_, zd_, R_, acc_;
+};
+
+}  // namespace dfcont::simulation

@@ -1,0 +1,204 @@
+#include "dfcont/simulation/hybrid_ode.hpp"
+
+#include <cmath>
+
+#include "dfcont/error.hpp"
+
+namespace dfcont::simulation {
+
+namespace {
+double sign(double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
+}  // namespace
+
+HybridOde::HybridOde(const model::Model& m, const OdeOptions& o) : m_(m), o_(o), n_(m.n()) {
+  m.validate();
+  for (int e = 0; e < static_cast<int>(m.elements.size()); ++e) {
+    const auto& t = m.elements[static_cast<std::size_t>(e)];
+    const auto& el = *t.element;
+    const bool rate_law = el.uses_rate() || el.coulomb_level() > 0.0 || el.play_width() > 0.0;
+    bool has_d = false;
+    for (const auto& a : t.d) has_d = has_d || a.c0 != 0 || a.cp != 0 || a.cinv != 0;
+    for (const auto& a : t.gd) has_d = has_d || a.c0 != 0 || a.cp != 0 || a.cinv != 0;
+    if (rate_law && has_d)
+      throw Error("simulation: " + el.label() + " uses the rate of an input that contains velocities (d or gd): "
+                  "its rate would need accelerations; give it a position input");
+    state_of_.push_back(el.state_size() > 0 ? ns_ : -1);
+    if (el.play_width() > 0.0) plays_.push_back({e, ns_, el.play_width()});
+    else if (el.state_size() > 0)
+      throw Error("simulation: " + el.label() + " has internal states but is not a play operator");
+    ns_ += el.state_size();
+    if (el.coulomb_level() > 0.0 && !o_.regularised) {
+      bool coupled = false;  // driven by DOFs: it can stick; driven only by inputs it cannot
+      for (const auto& a : t.c) coupled = coupled || a.c0 != 0 || a.cp != 0 || a.cinv != 0;
+      frictions_.push_back({e, el.coulomb_level(), 1, 0.0, coupled});
+    }
+    if (el.play_width() == 0.0 && el.state_size() == 0)
+      for (double k : el.kinks()) kinks_.push_back({e, k});
+  }
+  p0_ = m.parameter_value();
+  in_.shape.assign(static_cast<std::size_t>(m.ni()), 1.0);
+}
+
+void HybridOde::set_input(const Input& in) {
+  in_ = in;
+  if (in_.shape.empty()) in_.shape.assign(static_cast<std::size_t>(m_.ni()), 1.0);
+  if (static_cast<int>(in_.shape.size()) != m_.ni())
+    throw Error("simulation: " + std::to_string(in_.shape.size()) + " input weights for " +
+                std::to_string(m_.ni()) + " model inputs");
+}
+
+int HybridOde::friction_of(int e) const {
+  for (std::size_t i = 0; i < frictions_.size(); ++i)
+    if (frictions_[i].e == e) return static_cast<int>(i);
+  return -1;
+}
+
+void HybridOde::evaluate(double t, const double* y) {
+  m_.at(parameter(t), mats_);
+  const int ni = m_.ni();
+  u_.resize(ni), ud_.resize(ni), udd_.resize(ni);
+  for (int k = 0; k < ni; ++k) {
+    const double ph = in_.w * (t - mats_.lag(k)), a = in_.AR * in_.shape[static_cast<std::size_t>(k)];
+    u_(k) = a * std::cos(ph);
+    ud_(k) = -a * in_.w * std::sin(ph);
+    udd_(k) = -in_.w * in_.w * u_(k);
+  }
+  const Eigen::Map<const VectorXd> q(y, n_), v(y + n_, n_);
+  const std::size_t ne = m_.elements.size();
+  z_.resize(static_cast<int>(ne)), zd_.resize(static_cast<int>(ne));
+  R_ = mats_.Bu * u_ + mats_.Bd * ud_ - mats_.C * v - mats_.K * q;
+  for (std::size_t e = 0; e < ne; ++e) {
+    const int ie = static_cast<int>(e);
+    z_(ie) = mats_.c[e].dot(q) + mats_.d[e].dot(v) + mats_.g[e].dot(u_) + mats_.gd[e].dot(ud_);
+    zd_(ie) = mats_.c[e].dot(v) + mats_.g[e].dot(ud_);  // d = gd = 0 for laws that use it
+    const auto& el = *m_.elements[e].element;
+    double f;
+    if (const int fi = friction_of(ie); fi >= 0) {
+      f = el.force(z_(ie), 0.0) + frictions_[static_cast<std::size_t>(fi)].F0 * frictions_[static_cast<std::size_t>(fi)].mode;
+    } else if (el.coulomb_level() > 0.0) {  // regularised
+      f = el.force(z_(ie), 0.0) + el.coulomb_level() * std::tanh(zd_(ie) / o_.eps);
+    } else {
+      f = el.force(z_(ie), zd_(ie), state_of_[e] >= 0 ? y + 2 * n_ + state_of_[e] : nullptr);
+    }
+    R_ -= f * mats_.b[e];
+  }
+}
+
+// Stuck Coulomb parts: constraints c_e.q'' + g_e.u'' = 0 with forces lambda_e along b_e:
+// (C_S M^-1 B_S) lambda = C_S M^-1 R + G_S u''. (R excludes their friction: mode 0 adds nothing.)
+void HybridOde::solve_stuck() {
+  Eigen::PartialPivLU<MatrixXd> lu(mats_.M);
+  std::vector<std::size_t> S;
+  for (std::size_t i = 0; i < frictions_.size(); ++i)
+    if (frictions_[i].mode == 0) S.push_back(i);
+  if (!S.empty()) {
+    const int k = static_cast<int>(S.size());
+    MatrixXd Bs(n_, k), Cs(k, n_);
+    VectorXd gs(k);
+    for (int j = 0; j < k; ++j) {
+      const auto e = static_cast<std::size_t>(frictions_[S[static_cast<std::size_t>(j)]].e);
+      Bs.col(j) = mats_.b[e];
+      Cs.row(j) = mats_.c[e].transpose();
+      gs(j) = mats_.g[e].dot(udd_);
+    }
+    const MatrixXd MinvB = lu.solve(Bs);
+    const VectorXd lam = (Cs * MinvB).partialPivLu().solve(Cs * lu.solve(R_) + gs);
+    for (int j = 0; j < k; ++j) frictions_[S[static_cast<std::size_t>(j)]].lambda = lam(j);
+    R_ -= Bs * lam;
+  }
+  acc_ = lu.solve(R_);
+}
+
+void HybridOde::rhs(double t, const double* y, double* dy) {
+  evaluate(t, y);
+  solve_stuck();
+  for (int i = 0; i < n_; ++i) dy[i] = y[n_ + i], dy[n_ + i] = acc_(i);
+  for (const auto& pl : plays_) dy[2 * n_ + pl.state] = pl.mode != 0 ? zd_(pl.e) : 0.0;
+}
+
+void HybridOde::roots(double t, const double* y, double* g) {
+  evaluate(t, y);
+  solve_stuck();
+  int k = 0;
+  for (const auto& kk : kinks_) g[k++] = z_(kk.e) - kk.at;
+  for (const auto& f : frictions_) g[k++] = f.mode != 0 ? zd_(f.e) : f.F0 - std::fabs(f.lambda);
+  for (const auto& pl : plays_) {
+    const double r = z_(pl.e) - y[2 * n_ + pl.state];
+    if (pl.mode == 0) g[k++] = r - pl.width, g[k++] = r + pl.width;
+    else g[k++] = zd_(pl.e), g[k++] = 1.0;
+  }
+}
+
+void HybridOde::update_modes(double t, double* y, const int* found) {
+  const int base_f = static_cast<int>(kinks_.size()), base_p = base_f + static_cast<int>(frictions_.size());
+  evaluate(t, y);
+  // Coulomb parts whose rate reached zero (or all at rest at the start) try to stick.
+  for (std::size_t i = 0; i < frictions_.size(); ++i) {
+    auto& f = frictions_[i];
+    const bool at_rest = found ? (f.mode != 0 && found[base_f + static_cast<int>(i)] != 0) : zd_(f.e) == 0.0;
+    if (!found && !at_rest) f.mode = static_cast<int>(sign(zd_(f.e)));
+    if (at_rest) f.mode = f.can_stick ? 0 : -f.mode;  // a prescribed input just reverses
+  }
+  // Release stuck parts whose holding force exceeds F0, the worst first, until consistent.
+  for (std::size_t pass = 0; pass <= frictions_.size(); ++pass) {
+    evaluate(t, y);
+    solve_stuck();
+    int worst = -1;
+    double excess = 0.0;
+    for (std::size_t i = 0; i < frictions_.size(); ++i) {
+      const auto& f = frictions_[i];
+      const double x = std::fabs(f.lambda) - f.F0;
+      if (f.mode == 0 && x > excess * (1 + 1e-12) + 1e-12 * f.F0) excess = x, worst = static_cast<int>(i);
+    }
+    if (worst < 0) break;
+    auto& f = frictions_[static_cast<std::size_t>(worst)];
+    f.mode = static_cast<int>(sign(f.lambda));  // it slips the way the held force pushes
+  }
+  // Play operators: yield when the spring reaches the slider's range moving outward, unload at z' = 0.
+  for (std::size_t i = 0; i < plays_.size(); ++i) {
+    auto& pl = plays_[i];
+    double& s = y[2 * n_ + pl.state];
+    const double r = z_(pl.e) - s, zd = zd_(pl.e);
+    if (pl.mode != 0) {
+      if (found && found[base_p + 2 * static_cast<int>(i)] != 0) pl.mode = 0;
+      continue;
+    }
+    if (std::fabs(r) >= pl.width * (1 - 1e-9)) {
+      s = z_(pl.e) - sign(r) * pl.width;  // exactly on the yield surface
+      if (zd * r > 0.0) pl.mode = static_cast<int>(sign(r));
+    }
+  }
+}
+
+std::vector<double> HybridOde::initial_state(const VectorXd& q, const VectorXd& v) const {
+  std::vector<double> y(static_cast<std::size_t>(size()), 0.0);
+  for (int i = 0; i < n_; ++i) y[static_cast<std::size_t>(i)] = q(i), y[static_cast<std::size_t>(n_ + i)] = v(i);
+  const model::Matrices mats = m_.at(p0_);
+  for (const auto& pl : plays_) y[static_cast<std::size_t>(2 * n_ + pl.state)] = mats.c[static_cast<std::size_t>(pl.e)].dot(q);
+  return y;
+}
+
+double HybridOde::element_input(int e, double t, const double* y) {
+  evaluate(t, y);
+  return z_(e);
+}
+
+double HybridOde::element_force(int e, double t, const double* y) {
+  evaluate(t, y);
+  solve_stuck();
+  const auto& el = *m_.elements[static_cast<std::size_t>(e)].element;
+  if (const int fi = friction_of(e); fi >= 0) {
+    const auto& f = frictions_[static_cast<std::size_t>(fi)];
+    return el.force(z_(e), 0.0) + (f.mode != 0 ? f.F0 * f.mode : f.lambda);
+  }
+  if (el.coulomb_level() > 0.0) return el.force(z_(e), 0.0) + el.coulomb_level() * std::tanh(zd_(e) / o_.eps);
+  return el.force(z_(e), zd_(e), state_of_[static_cast<std::size_t>(e)] >= 0 ? y + 2 * n_ + state_of_[static_cast<std::size_t>(e)] : nullptr);
+}
+
+int HybridOde::stuck_count() const {
+  int k = 0;
+  for (const auto& f : frictions_) k += f.mode == 0;
+  return k;
+}
+
+}  // namespace dfcont::simulation
