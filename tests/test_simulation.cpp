@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "dfcont/analysis/case.hpp"
 #include "dfcont/elements/builtin.hpp"
 #include "dfcont/models/builtin_models.hpp"
 #include "dfcont/simulation/integrator.hpp"
@@ -97,4 +98,44 @@ TEST(Simulation, RateLawOnVelocityInputIsRejected) {
   auto m = matrix({"matrix.dofs=q", "matrix.M=1", "matrix.K=1", "element.f.kind=coulomb", "element.f.d=1",
                    "element.f.b=1", "element.f.F0=1"});
   EXPECT_TRUE(test::throws_with([&] { simulation::HybridOde ode(m); }, {"simulation", "velocities"}));
+}
+
+TEST(Simulation, StuckMassBreaksAwayWhenTheForceReachesF0) {
+  // m q'' + F0 sgn(q') = A sin(w t) from rest: stuck until A sin(w t0) = F0, then (m = 1)
+  // q(t) = -(A/w^2)[sin wt - sin wt0 - w cos wt0 (t - t0)] - F0 (t - t0)^2 / 2 while q' > 0.
+  const double A = 1.0, w = 1.0, F0 = 0.5, t0 = std::asin(F0 / A) / w;
+  auto m = matrix({"matrix.dofs=q", "matrix.M=1", "matrix.inputs=F", "matrix.B=1",
+                   "matrix.lag=" + fmt(pi / (2 * w)), "element.f.kind=coulomb", "element.f.c=1", "element.f.b=1",
+                   "element.f.F0=" + fmt(F0)});
+  simulation::HybridOde ode(m);
+  ode.set_input({w, A, {}});
+  simulation::Integrator in(ode, 0.0, ode.initial_state(vec({0.0}), vec({0.0})));
+  in.advance(0.9 * t0);
+  EXPECT_EQ(in.y()[0], 0.0);
+  EXPECT_EQ(ode.stuck_count(), 1);
+  for (double dt : {0.1, 0.3, 0.5}) {
+    const double t = t0 + dt;
+    in.advance(t);
+    const double q = -(A / (w * w)) * (std::sin(w * t) - std::sin(w * t0) - w * std::cos(w * t0) * dt) - 0.5 * F0 * dt * dt;
+    EXPECT_NEAR(in.y()[0], q, 1e-8) << "t - t0 = " << dt;
+  }
+}
+
+TEST(Simulation, StickSlipEventsAgreeWithTheRegularisedLaw) {
+  // Two integrations of the Table 2-1 wheelset (flange, lateral Coulomb, yaw slider) at 80 ft/s
+  // from y = 0.035 ft: exact stick/slip events and F0 tanh(z'/eps) with eps = 1e-6 ft/s must give
+  // the same motion to within the regularisation's effect.
+  auto m = analysis::load_case(std::string(DFCONT_SOURCE_DIR) + "/cases/wheelset_deadband.ini", {"V=80"}).model;
+  auto run = [&](bool reg) {
+    simulation::HybridOde ode(m, {reg, 1e-6});
+    simulation::Integrator in(ode, 0.0, ode.initial_state(vec({0.035, 0.0}), vec({0.0, 0.0})));
+    std::vector<double> y;
+    for (int k = 1; k <= 40; ++k) {
+      in.advance(0.05 * k);
+      y.push_back(in.y()[0]);
+    }
+    return y;
+  };
+  const auto a = run(false), b = run(true);
+  for (std::size_t k = 0; k < a.size(); ++k) EXPECT_NEAR(a[k], b[k], 2e-4 * 0.035) << "t = " << 0.05 * (k + 1);
 }

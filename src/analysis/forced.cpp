@@ -1,5 +1,7 @@
 #include "dfcont/analysis/forced.hpp"
 
+#include "dfcont/analysis/case.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <iostream>
@@ -182,11 +184,9 @@ FoldCurveResult fold_curve(const model::Model& m, const ForcedOptions& o) {
 }
 
 ForcedCase load_forced_case(const std::string& path, const std::vector<std::string>& overrides) {
-  io::CaseConfig cfg(path, overrides);
-  model::Model m = models::build_model(cfg);
-  ForcedOptions o = ForcedOptions::read(cfg, m);
-  cfg.finish();
-  return {std::move(m), o};
+  Case c = load_case(path, overrides);
+  if (!c.forced) throw Error("case file " + path + ": no [forced] section (needed by a forced-response analysis)");
+  return {std::move(c.model), *c.forced};
 }
 
 }  // namespace dfcont::analysis

@@ -1,5 +1,7 @@
 #include "dfcont/analysis/hunting.hpp"
 
+#include "dfcont/analysis/case.hpp"
+
 #include <cmath>
 #include <iostream>
 
@@ -244,11 +246,9 @@ CriticalPoint ipopt_critical(const model::Model& m, const HuntingOptions& o) {
 }
 
 HuntingCase load_hunting_case(const std::string& path, const std::vector<std::string>& overrides) {
-  io::CaseConfig cfg(path, overrides);
-  model::Model m = models::build_model(cfg);
-  HuntingOptions o = HuntingOptions::read(cfg, "hunting");
-  cfg.finish();
-  return {std::move(m), o};
+  Case c = load_case(path, overrides);
+  if (!c.hunting) throw Error("case file " + path + ": no [hunting] section (needed by a hunting analysis)");
+  return {std::move(c.model), *c.hunting};
 }
 
 }  // namespace dfcont::analysis

@@ -132,12 +132,25 @@ void HybridOde::roots(double t, const double* y, double* g) {
 void HybridOde::update_modes(double t, double* y, const int* found) {
   const int base_f = static_cast<int>(kinks_.size()), base_p = base_f + static_cast<int>(frictions_.size());
   evaluate(t, y);
+  std::vector<bool> was_stuck(frictions_.size());
+  for (std::size_t i = 0; i < frictions_.size(); ++i) was_stuck[i] = frictions_[i].mode == 0;
   // Coulomb parts whose rate reached zero (or all at rest at the start) try to stick.
   for (std::size_t i = 0; i < frictions_.size(); ++i) {
     auto& f = frictions_[i];
     const bool at_rest = found ? (f.mode != 0 && found[base_f + static_cast<int>(i)] != 0) : zd_(f.e) == 0.0;
     if (!found && !at_rest) f.mode = static_cast<int>(sign(zd_(f.e)));
     if (at_rest) f.mode = f.can_stick ? 0 : -f.mode;  // a prescribed input just reverses
+  }
+  // A stuck part whose holding force reached F0 (its root fired) breaks away, the way the force
+  // pushes: at the root |lambda| = F0 to within the root tolerance, so no threshold test could
+  // be trusted to see it, and the root would not fire again.
+  if (found) {
+    solve_stuck();
+    for (std::size_t i = 0; i < frictions_.size(); ++i) {
+      auto& f = frictions_[i];
+      if (was_stuck[i] && found[base_f + static_cast<int>(i)] != 0 && std::fabs(f.lambda) > 0.5 * f.F0)
+        f.mode = static_cast<int>(sign(f.lambda));
+    }
   }
   // Release stuck parts whose holding force exceeds F0, the worst first, until consistent.
   for (std::size_t pass = 0; pass <= frictions_.size(); ++pass) {

@@ -70,7 +70,11 @@ Integrator::Integrator(HybridOde& ode, double t0, std::vector<double> y0, const 
   impl_->A = SUNDenseMatrix(N, N, impl_->ctx);
   impl_->LS = SUNLinSol_Dense(impl_->y, impl_->A, impl_->ctx);
   check(CVodeSetLinearSolver(impl_->mem, impl_->LS, impl_->A), "CVodeSetLinearSolver");
-  if (ode_.nroots() > 0) check(CVodeRootInit(impl_->mem, ode_.nroots(), root_cb), "CVodeRootInit");
+  if (ode_.nroots() > 0) {
+    check(CVodeRootInit(impl_->mem, ode_.nroots(), root_cb), "CVodeRootInit");
+    // A slider put exactly on its yield surface at a turnaround starts with a zero root: expected.
+    check(CVodeSetNoInactiveRootWarn(impl_->mem), "CVodeSetNoInactiveRootWarn");
+  }
 }
 
 Integrator::~Integrator() = default;

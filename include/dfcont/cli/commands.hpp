@@ -24,6 +24,8 @@ boost::program_options::variables_map parse_args(const std::vector<std::string>&
 int run_df(const std::vector<std::string>& args);
 int run_hunting(const std::vector<std::string>& args);
 int run_forced(const std::vector<std::string>& args);
+int run_simulate(const std::vector<std::string>& args);
+int run_validate(const std::vector<std::string>& args);
 
 // out/STEM for a case file path/STEM.ini.
 std::string default_out_dir(const std::string& case_path);

@@ -1,0 +1,39 @@
+#pragma once
+// A case file read whole: the model, the analysis sections it has ([hunting], [forced]) and the
+// simulation settings ([simulate], all keys optional). Every key is checked: a key no reader
+// takes is an error naming the file.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dfcont/analysis/forced.hpp"
+#include "dfcont/analysis/hunting.hpp"
+#include "dfcont/io/case_file.hpp"
+#include "dfcont/simulation/hybrid_ode.hpp"
+#include "dfcont/simulation/integrator.hpp"
+
+namespace dfcont::analysis {
+
+struct SimSettings {
+  simulation::OdeOptions ode;
+  simulation::IntegratorOptions integrator;
+  int max_periods = 300;
+  double tol = 1e-5;     // per-period amplitude change that counts as settled
+  bool floquet = true;
+  std::vector<double> ramp_rates;  // parameter units per second, slowest last (hunting)
+  int sweep_points = 40;           // stepped frequency sweep (forced)
+  bool quiet = false;
+  // [simulate] keys: rtol, atol, method (bdf | adams), friction (events | regularised), eps,
+  // max_periods, tol, floquet, ramp_rates, sweep_points. Every key has a default.
+  static SimSettings read(io::CaseConfig& cfg);
+};
+
+struct Case {
+  model::Model model;
+  std::optional<HuntingOptions> hunting;
+  std::optional<ForcedOptions> forced;
+  SimSettings sim;
+};
+Case load_case(const std::string& path, const std::vector<std::string>& overrides = {});
+
+}  // namespace dfcont::analysis

@@ -1,0 +1,58 @@
+#include "dfcont/analysis/case.hpp"
+
+#include "dfcont/error.hpp"
+#include "dfcont/models/builtin_models.hpp"
+
+namespace dfcont::analysis {
+
+SimSettings SimSettings::read(io::CaseConfig& cfg) {
+  SimSettings s;
+  const std::string k = "simulate.";
+  s.integrator.rtol = cfg.num(k + "rtol", s.integrator.rtol);
+  s.integrator.atol = cfg.num(k + "atol", s.integrator.atol);
+  const std::string method = cfg.text(k + "method", "bdf");
+  if (method != "bdf" && method != "adams")
+    throw Error(cfg.where() + ": key 'simulate.method' = '" + method + "' must be bdf or adams");
+  s.integrator.adams = method == "adams";
+  const std::string friction = cfg.text(k + "friction", "events");
+  if (friction != "events" && friction != "regularised")
+    throw Error(cfg.where() + ": key 'simulate.friction' = '" + friction + "' must be events or regularised");
+  s.ode.regularised = friction == "regularised";
+  s.ode.eps = cfg.num(k + "eps", s.ode.eps);
+  s.max_periods = cfg.integer(k + "max_periods", s.max_periods);
+  s.tol = cfg.num(k + "tol", s.tol);
+  s.floquet = cfg.flag(k + "floquet", s.floquet);
+  s.ramp_rates = cfg.list(k + "ramp_rates", std::vector<double>{});
+  s.sweep_points = cfg.integer(k + "sweep_points", s.sweep_points);
+  auto need = [&](bool ok, const std::string& key, double v, const char* what) {
+    if (!ok) throw Error(cfg.where() + ": key 'simulate." + key + "' = " + fmt(v) + " " + what);
+  };
+  need(s.integrator.rtol > 0 && s.integrator.rtol < 1e-2, "rtol", s.integrator.rtol, "must be in (0, 1e-2)");
+  need(s.integrator.atol > 0, "atol", s.integrator.atol, "must be > 0");
+  need(s.ode.eps > 0, "eps", s.ode.eps, "must be > 0");
+  need(s.max_periods >= 5, "max_periods", s.max_periods, "must be >= 5");
+  need(s.tol > 0 && s.tol < 0.1, "tol", s.tol, "must be in (0, 0.1)");
+  for (double r : s.ramp_rates) need(r > 0, "ramp_rates", r, "must be > 0");
+  need(s.sweep_points >= 3, "sweep_points", s.sweep_points, "must be >= 3");
+  return s;
+}
+
+namespace {
+bool has_section(const io::CaseConfig& cfg, const std::string& name) {
+  for (const auto& s : cfg.sections(name))
+    if (s == name) return true;
+  return false;
+}
+}  // namespace
+
+Case load_case(const std::string& path, const std::vector<std::string>& overrides) {
+  io::CaseConfig cfg(path, overrides);
+  Case c{models::build_model(cfg), std::nullopt, std::nullopt, {}};
+  if (has_section(cfg, "hunting")) c.hunting = HuntingOptions::read(cfg, "hunting");
+  if (has_section(cfg, "forced")) c.forced = ForcedOptions::read(cfg, c.model);
+  c.sim = SimSettings::read(cfg);
+  cfg.finish();
+  return c;
+}
+
+}  // namespace dfcont::analysis

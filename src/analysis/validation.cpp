@@ -1,0 +1,269 @@
+#include "dfcont/analysis/validation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <limits>
+
+#include "dfcont/error.hpp"
+
+namespace dfcont::analysis {
+
+namespace {
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void aggregate(Validation& v) {
+  std::vector<double> ea, ef;
+  for (const auto& p : v.points) {
+    if (std::isfinite(p.amplitude_error)) ea.push_back(std::fabs(p.amplitude_error));
+    if (std::isfinite(p.frequency_error)) ef.push_back(std::fabs(p.frequency_error));
+    v.agreements += p.agree;
+  }
+  auto stats = [](std::vector<double> e, double& mx, double& med) {
+    if (e.empty()) {
+      mx = med = kNaN;
+      return;
+    }
+    std::sort(e.begin(), e.end());
+    mx = e.back();
+    med = e.size() % 2 ? e[e.size() / 2] : 0.5 * (e[e.size() / 2 - 1] + e[e.size() / 2]);
+  };
+  stats(ea, v.max_amplitude_error, v.median_amplitude_error);
+  stats(ef, v.max_frequency_error, v.median_frequency_error);
+}
+
+// The simulated verdict: the run stayed on (settled near) the DF cycle, and Floquet agrees.
+void judge(ValidationPoint& vp, const SimRun& run, bool compare_frequency) {
+  const auto& st = run.steady;
+  vp.outcome = st.outcome;
+  vp.events = st.events;
+  vp.floquet_max = run.floquet_max;
+  const bool landed = st.outcome == "periodic" && std::fabs(vp.sim_amplitude / vp.df_amplitude - 1.0) < 0.1;
+  vp.sim_verdict = landed && (std::isnan(run.floquet_max) || run.floquet_stable) ? "stable" : "unstable";
+  if (st.outcome == "periodic" && std::fabs(vp.sim_amplitude / vp.df_amplitude - 1.0) < 0.5) {
+    vp.amplitude_error = vp.sim_amplitude / vp.df_amplitude - 1.0;
+    vp.frequency_error = compare_frequency ? vp.sim_frequency / vp.df_frequency - 1.0 : kNaN;
+  } else {
+    vp.amplitude_error = vp.frequency_error = kNaN;
+  }
+  vp.agree = vp.sim_verdict == vp.df_verdict;
+}
+
+}  // namespace
+
+
+std::vector<std::size_t> pick_points(std::size_t count, const std::vector<std::size_t>& near_folds, int n) {
+  std::vector<std::size_t> idx(near_folds.begin(), near_folds.end());
+  const int spread = std::max(n - static_cast<int>(idx.size()), 0);
+  for (int i = 0; i < spread && count > 0; ++i)
+    idx.push_back(static_cast<std::size_t>(std::llround(static_cast<double>(count - 1) * (i + 0.5) / spread)));
+  std::sort(idx.begin(), idx.end());
+  idx.erase(std::unique(idx.begin(), idx.end()), idx.end());
+  return idx;
+}
+
+SimRun simulate_from(const model::Model& m, double p, const model::VectorXcd& X, double w, bool forced,
+                     const simulation::Input& input, const SimSettings& s, int ref) {
+  simulation::HybridOde ode(m, s.ode);
+  ode.set_parameter(p);
+  ode.set_input(input);
+  simulation::SteadyOptions so;
+  so.period = 2.0 * M_PI / w;
+  so.forced = forced;
+  so.ref = ref;
+  so.max_periods = s.max_periods;
+  so.tol = s.tol;
+  so.integrator = s.integrator;
+  const Eigen::VectorXd q = X.real(), v = (model::cplx(0.0, w) * X).real();
+  SimRun r;
+  r.steady = simulation::run_to_steady(ode, 0.0, ode.initial_state(q, v), so);
+  r.floquet_max = kNaN;
+  if (s.floquet && r.steady.outcome == "periodic" && r.steady.frequency > 0.0) {
+    const double T = forced ? so.period : 2.0 * M_PI / r.steady.frequency;
+    const auto f = simulation::floquet(ode, r.steady.t_end, r.steady.y_end, T, !forced, s.integrator, ref);
+    r.floquet_max = f.max_modulus;
+    r.floquet_stable = f.stable;
+  }
+  return r;
+}
+
+namespace {
+
+std::size_t nearest(const std::vector<LocusPoint>& pts, double p, double A) {
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < pts.size(); ++i)
+    if (std::hypot((pts[i].p - p) / p, (pts[i].A - A) / A) < std::hypot((pts[best].p - p) / p, (pts[best].A - A) / A))
+      best = i;
+  return best;
+}
+
+// Speed ramp-down from a settled hunting state: the speed where the per-period amplitude has
+// fallen below a fifth of its value at the start of the ramp.
+RampResult ramp_down(const model::Model& m, const HuntingOptions& ho, const LocusPoint& start, double rate,
+                     const SimSettings& s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  RampResult rr{rate, kNaN, 0.0, {}};
+  SimSettings no_floquet = s;
+  no_floquet.floquet = false;
+  const SimRun settle = simulate_from(m, start.p, start.X, start.w, false, {}, no_floquet, ho.ref_dof);
+  simulation::HybridOde ode(m, s.ode);
+  const double t = settle.steady.t_end;
+  ode.set_parameter(start.p + rate * t, -rate);  // p(t_end) = start speed, falling
+  simulation::Integrator in(ode, t, settle.steady.y_end, s.integrator);
+  const double T = 2.0 * M_PI / start.w, A0 = settle.steady.amplitude[static_cast<std::size_t>(ho.ref_dof)];
+  const int samples = 48;
+  while (ode.parameter(in.t()) > ho.p_min) {
+    double lo = 1e300, hi = -1e300;
+    const double ts = in.t();
+    for (int i = 1; i <= samples; ++i) {
+      in.advance(ts + T * i / samples);
+      const double y = in.y()[static_cast<std::size_t>(ho.ref_dof)];
+      lo = std::min(lo, y), hi = std::max(hi, y);
+    }
+    rr.trace.emplace_back(ode.parameter(in.t()), 0.5 * (hi - lo));
+    if (0.5 * (hi - lo) < 0.2 * A0) {
+      rr.stop = ode.parameter(in.t());
+      break;
+    }
+  }
+  rr.cpu_ms = ms_since(t0);
+  return rr;
+}
+
+}  // namespace
+
+Validation validate_hunting(const model::Model& m, const HuntingOptions& ho, const HuntingResult& df,
+                            const SimSettings& s, int n) {
+  Validation v;
+  v.df_critical = df.nonlinear_critical;
+  std::vector<std::size_t> near;
+  for (const auto& f : df.folds) near.push_back(nearest(df.points, f.p, f.A));
+  const auto idx = pick_points(df.points.size(), near, n);
+  for (std::size_t k = 0; k < idx.size(); ++k) {
+    const LocusPoint& pt = df.points[idx[k]];
+    const auto t0 = std::chrono::steady_clock::now();
+    const SimRun run = simulate_from(m, pt.p, pt.X, pt.w, false, {}, s, ho.ref_dof);
+    ValidationPoint vp;
+    vp.p = pt.p;
+    vp.df_amplitude = pt.A;
+    vp.df_frequency = pt.w;
+    vp.sim_amplitude = run.steady.amplitude[static_cast<std::size_t>(ho.ref_dof)];
+    vp.sim_frequency = run.steady.frequency;
+    vp.df_verdict = pt.stability.stable ? "stable" : "unstable";
+    judge(vp, run, true);
+    vp.cpu_ms = ms_since(t0);
+    if (!s.quiet)
+      std::cerr << "validate: point " << k + 1 << "/" << idx.size() << " at " << m.parameter() << " = " << pt.p
+                << ": DF " << vp.df_verdict << ", simulation " << vp.outcome << " (" << vp.sim_verdict << ")\n";
+    v.points.push_back(vp);
+  }
+  // Ramp-down from a stable cycle above the lowest fold.
+  const LocusPoint* start = nullptr;
+  if (!df.folds.empty())
+    for (const auto& pt : df.points)
+      if (pt.stability.stable &&
+          (!start || std::fabs(pt.p - 1.25 * df.nonlinear_critical) < std::fabs(start->p - 1.25 * df.nonlinear_critical)))
+        start = &pt;
+  if (start)
+    for (double rate : s.ramp_rates) {
+      v.ramps.push_back(ramp_down(m, ho, *start, rate, s));
+      if (!s.quiet)
+        std::cerr << "validate: ramp-down at " << rate << " per s from " << start->p << ": hunting stopped at "
+                  << v.ramps.back().stop << "\n";
+    }
+  aggregate(v);
+  return v;
+}
+
+namespace {
+
+std::vector<std::pair<double, double>> stepped_sweep(const model::Model& m, const ForcedOptions& fo,
+                                                     const SimSettings& s, bool up) {
+  std::vector<std::pair<double, double>> out;
+  const int N = s.sweep_points;
+  const double AR = fo.amplitudes.front();
+  problems::ForcedResponse fr(m, model::VectorXcd::Ones(m.ni()), fo.sweep, AR);
+  std::vector<double> state;
+  double t = 0.0;
+  for (int i = 0; i < N; ++i) {
+    const double w = up ? fo.w_min + (fo.w_max - fo.w_min) * i / (N - 1) : fo.w_max - (fo.w_max - fo.w_min) * i / (N - 1);
+    simulation::HybridOde ode(m, s.ode);
+    ode.set_input({w, AR, fo.shape});
+    if (state.empty()) {
+      const model::VectorXcd X = fr.linear_response(w, AR);
+      state = ode.initial_state(X.real(), (model::cplx(0.0, w) * X).real());
+    }
+    simulation::SteadyOptions so;
+    so.period = 2.0 * M_PI / w;
+    so.forced = true;
+    so.ref = fo.output_dof;
+    so.max_periods = s.max_periods;
+    so.tol = s.tol;
+    so.integrator = s.integrator;
+    const auto st = simulation::run_to_steady(ode, t, state, so);
+    state = st.y_end;
+    t = st.t_end;
+    out.emplace_back(w, st.amplitude[static_cast<std::size_t>(fo.output_dof)]);
+  }
+  return out;
+}
+
+// Frequencies (midpoints) where successive steps of a sweep change amplitude by more than 1.5x.
+std::vector<double> jumps(const std::vector<std::pair<double, double>>& sw) {
+  std::vector<double> j;
+  for (std::size_t i = 1; i < sw.size(); ++i) {
+    const double r = sw[i].second / std::max(sw[i - 1].second, 1e-300);
+    if (r > 1.5 || r < 1.0 / 1.5) j.push_back(0.5 * (sw[i].first + sw[i - 1].first));
+  }
+  return j;
+}
+
+}  // namespace
+
+Validation validate_forced(const model::Model& m, const ForcedOptions& fo, const ForcedResult& df,
+                           const SimSettings& s, int n) {
+  Validation v;
+  std::vector<std::size_t> near;
+  for (const auto& f : df.folds) {
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < df.points.size(); ++i)
+      if (std::hypot(df.points[i].w - f.w, df.points[i].amplitude - f.amplitude) <
+          std::hypot(df.points[best].w - f.w, df.points[best].amplitude - f.amplitude))
+        best = i;
+    near.push_back(best);
+    if (f.kind != "fold" && f.AR == fo.amplitudes.front()) v.df_jumps.push_back(f.w);
+  }
+  const auto idx = pick_points(df.points.size(), near, n);
+  for (std::size_t k = 0; k < idx.size(); ++k) {
+    const ForcedPoint& pt = df.points[idx[k]];
+    const auto t0 = std::chrono::steady_clock::now();
+    const SimRun run = simulate_from(m, m.parameter_value(), pt.X, pt.w, true, {pt.w, pt.AR, fo.shape}, s,
+                                     fo.output_dof);
+    ValidationPoint vp;
+    vp.p = pt.w;
+    vp.df_amplitude = pt.amplitude;
+    vp.df_frequency = vp.sim_frequency = pt.w;
+    vp.sim_amplitude = run.steady.amplitude[static_cast<std::size_t>(fo.output_dof)];
+    vp.df_verdict = pt.stability.stable ? "stable" : "unstable";
+    judge(vp, run, false);
+    vp.cpu_ms = ms_since(t0);
+    if (!s.quiet)
+      std::cerr << "validate: point " << k + 1 << "/" << idx.size() << " at w = " << pt.w << ": DF " << vp.df_verdict
+                << ", simulation " << vp.outcome << " (" << vp.sim_verdict << ")\n";
+    v.points.push_back(vp);
+  }
+  if (!s.quiet) std::cerr << "validate: stepped sweeps up and down (" << s.sweep_points << " frequencies each)\n";
+  v.sweep_up = stepped_sweep(m, fo, s, true);
+  v.sweep_down = stepped_sweep(m, fo, s, false);
+  for (const auto& sw : {v.sweep_up, v.sweep_down})
+    for (double j : jumps(sw)) v.sim_jumps.push_back(j);
+  aggregate(v);
+  return v;
+}
+
+}  // namespace dfcont::analysis

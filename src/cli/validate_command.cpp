@@ -1,0 +1,151 @@
+// dfcont validate CASE: the case's DF branch against simulation of the same model.
+#include <boost/program_options.hpp>
+#include <cmath>
+#include <iostream>
+
+#include "dfcont/analysis/validation.hpp"
+#include "dfcont/cli/commands.hpp"
+#include "dfcont/error.hpp"
+#include "dfcont/io/output.hpp"
+#include "dfcont/io/svg_plot.hpp"
+
+namespace dfcont::cli {
+
+namespace po = boost::program_options;
+
+namespace {
+
+io::Json num_or_null(double v) { return std::isfinite(v) ? io::Json(v) : io::Json(); }
+
+io::Json list(const std::vector<double>& v) {
+  io::Json a = io::Json::array();
+  for (double x : v) a.push(x);
+  return a;
+}
+
+void write_csv(const std::string& path, const model::Model& m, const std::string& xname,
+               const analysis::Validation& v) {
+  io::Csv csv({xname, "df_amplitude", "sim_amplitude", "amplitude_error", "df_frequency", "sim_frequency",
+               "frequency_error", "df_stable", "sim_stable", "agree", "floquet_max", "events", "cpu_ms"},
+              {"dfcont validate: model " + m.name() + "; units: " + m.units() + "; frequencies rad/s",
+               "errors relative (sim/DF - 1), empty where the simulation left the DF cycle"});
+  for (const auto& p : v.points)
+    csv.row({p.p, p.df_amplitude, p.sim_amplitude, p.amplitude_error, p.df_frequency, p.sim_frequency,
+             p.frequency_error, p.df_verdict == "stable" ? 1.0 : 0.0, p.sim_verdict == "stable" ? 1.0 : 0.0,
+             p.agree ? 1.0 : 0.0, p.floquet_max, double(p.events), p.cpu_ms});
+  io::write_atomic(path, csv.str());
+}
+
+io::Json summary(const model::Model& m, const std::string& analysis, const analysis::Validation& v) {
+  io::Json j = io::Json::object();
+  j.set("model", m.name()).set("analysis", analysis).set("units", m.units()).set("frequency_units", "rad/s");
+  io::Json pts = io::Json::array();
+  for (const auto& p : v.points)
+    pts.push(io::Json::object()
+                 .set(analysis == "hunting" ? m.parameter() : "frequency", p.p)
+                 .set("df_amplitude", p.df_amplitude)
+                 .set("sim_amplitude", p.sim_amplitude)
+                 .set("amplitude_error", num_or_null(p.amplitude_error))
+                 .set("df_frequency", p.df_frequency)
+                 .set("sim_frequency", p.sim_frequency)
+                 .set("frequency_error", num_or_null(p.frequency_error))
+                 .set("df_stability", p.df_verdict)
+                 .set("sim_stability", p.sim_verdict)
+                 .set("sim_outcome", p.outcome)
+                 .set("floquet_max_multiplier", num_or_null(p.floquet_max))
+                 .set("agree", p.agree));
+  j.set("points", pts);
+  j.set("max_amplitude_error", num_or_null(v.max_amplitude_error))
+      .set("median_amplitude_error", num_or_null(v.median_amplitude_error))
+      .set("max_frequency_error", num_or_null(v.max_frequency_error))
+      .set("median_frequency_error", num_or_null(v.median_frequency_error))
+      .set("stability_agreements", v.agreements)
+      .set("points_validated", v.points.size());
+  if (analysis == "hunting") {
+    j.set("df_nonlinear_critical_speed", num_or_null(v.df_critical));
+    io::Json ramps = io::Json::array();
+    for (const auto& r : v.ramps) ramps.push(io::Json::object().set("rate", r.rate).set("stop_speed", num_or_null(r.stop)));
+    j.set("ramps", ramps);
+    j.set("sim_nonlinear_critical_speed", v.ramps.empty() ? io::Json() : num_or_null(v.ramps.back().stop));
+  } else {
+    j.set("df_jump_frequencies", list(v.df_jumps)).set("sim_jump_frequencies", list(v.sim_jumps));
+  }
+  return j;
+}
+
+std::string plot(const model::Model& m, const std::string& analysis, const analysis::Validation& v,
+                 const std::vector<io::CurvePoint>& branch) {
+  const bool hunt = analysis == "hunting";
+  io::SvgPlot p("Validation: " + m.name(), hunt ? m.parameter() + " (" + m.units() + ")" : "frequency (rad/s)",
+                "amplitude");
+  io::add_stability_runs(p, branch, "DF stable", "DF unstable");
+  io::Series sim;
+  sim.label = "simulated steady state";
+  sim.markers = true;
+  sim.color = io::palette(2);
+  for (const auto& pt : v.points)
+    if (std::isfinite(pt.amplitude_error)) sim.x.push_back(pt.p), sim.y.push_back(pt.sim_amplitude);
+  p.add(sim);
+  auto curve = [&](const std::vector<std::pair<double, double>>& c, const std::string& label, std::size_t col) {
+    io::Series s;
+    s.label = label;
+    s.color = io::palette(col);
+    for (const auto& [x, y] : c) s.x.push_back(x), s.y.push_back(y);
+    if (!s.x.empty()) p.add(s);
+  };
+  if (hunt && !v.ramps.empty()) curve(v.ramps.back().trace, "ramp-down (slowest rate)", 3);
+  curve(v.sweep_up, "simulated sweep up", 3);
+  curve(v.sweep_down, "simulated sweep down", 4);
+  return p.str();
+}
+
+}  // namespace
+
+int run_validate(const std::vector<std::string>& args) {
+  po::options_description opts("dfcont validate CASE [options]");
+  std::vector<std::string> sets;
+  std::string case_path, out_dir, which;
+  int points = 10;
+  opts.add_options()("help", "this text")("set", po::value(&sets)->composing(), "override a case key")(
+      "analysis", po::value(&which), "hunting | forced (default: the case's section)")(
+      "points", po::value(&points)->default_value(10), "DF points to simulate, spread along the branch")(
+      "out", po::value(&out_dir), "output directory (default out/CASE)")("quiet", "no progress on stderr");
+  const po::variables_map vm = parse_args(args, opts, "case", case_path);
+  if (vm.count("help")) {
+    std::cout << opts << "\nWrites DIR/validation.csv, DIR/summary.json and DIR/validation.svg.\n"
+                         "Example: dfcont validate cases/wheelset_deadband.ini --points 8\n";
+    return 0;
+  }
+  if (case_path.empty()) throw Error("no CASE file given (see dfcont validate --help)");
+  if (points < 1) throw Error("--points = " + std::to_string(points) + " must be >= 1");
+  analysis::Case c = analysis::load_case(case_path, sets);
+  if (which.empty()) which = c.hunting ? "hunting" : "forced";
+  if (which != "hunting" && which != "forced") throw Error("--analysis '" + which + "' must be hunting or forced");
+  if (which == "hunting" && !c.hunting) throw Error(case_path + ": --analysis hunting needs a [hunting] section");
+  if (which == "forced" && !c.forced) throw Error(case_path + ": --analysis forced needs a [forced] section");
+  const bool quiet = vm.count("quiet") > 0;
+  c.sim.quiet = quiet;
+  analysis::Validation v;
+  std::vector<io::CurvePoint> branch;
+  if (which == "hunting") {
+    c.hunting->quiet = quiet;
+    const auto df = analysis::trace_hunting(c.model, *c.hunting);
+    for (const auto& p : df.points) branch.push_back({p.branch, p.p, p.A, p.stability.stable});
+    v = analysis::validate_hunting(c.model, *c.hunting, df, c.sim, points);
+  } else {
+    c.forced->quiet = quiet;
+    const auto df = analysis::trace_forced(c.model, *c.forced);
+    for (const auto& p : df.points) branch.push_back({p.branch, p.w, p.amplitude, p.stability.stable});
+    v = analysis::validate_forced(c.model, *c.forced, df, c.sim, points);
+  }
+  if (out_dir.empty()) out_dir = default_out_dir(case_path);
+  io::ensure_dir(out_dir);
+  write_csv(out_dir + "/validation.csv", c.model, which == "hunting" ? c.model.parameter() : "frequency", v);
+  io::write_atomic(out_dir + "/summary.json", summary(c.model, which, v).dump());
+  io::write_atomic(out_dir + "/validation.svg", plot(c.model, which, v, branch));
+  std::cout << "wrote " << out_dir << "/validation.csv, summary.json and validation.svg (" << v.points.size()
+            << " points, stability agrees at " << v.agreements << ")\n";
+  return 0;
+}
+
+}  // namespace dfcont::cli
