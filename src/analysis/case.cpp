@@ -24,6 +24,7 @@ SimSettings SimSettings::read(io::CaseConfig& cfg) {
   s.floquet = cfg.flag(k + "floquet", s.floquet);
   s.ramp_rates = cfg.list(k + "ramp_rates", std::vector<double>{});
   s.sweep_points = cfg.integer(k + "sweep_points", s.sweep_points);
+  s.ramp_stop = cfg.num(k + "ramp_stop", s.ramp_stop);
   auto need = [&](bool ok, const std::string& key, double v, const char* what) {
     if (!ok) throw Error(cfg.where() + ": key 'simulate." + key + "' = " + fmt(v) + " " + what);
   };
@@ -33,6 +34,7 @@ SimSettings SimSettings::read(io::CaseConfig& cfg) {
   need(s.max_periods >= 5, "max_periods", s.max_periods, "must be >= 5");
   need(s.tol > 0 && s.tol < 0.1, "tol", s.tol, "must be in (0, 0.1)");
   for (double r : s.ramp_rates) need(r > 0, "ramp_rates", r, "must be > 0");
+  need(s.ramp_stop > 0 && s.ramp_stop < 1, "ramp_stop", s.ramp_stop, "must be in (0, 1)");
   need(s.sweep_points >= 3, "sweep_points", s.sweep_points, "must be >= 3");
   return s;
 }

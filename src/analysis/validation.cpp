@@ -37,15 +37,18 @@ void aggregate(Validation& v) {
   stats(ef, v.max_frequency_error, v.median_frequency_error);
 }
 
-// The simulated verdict: the run stayed on (settled near) the DF cycle, and Floquet agrees.
-void judge(ValidationPoint& vp, const SimRun& run, bool compare_frequency) {
+// The simulated verdict: started on the DF cycle, the motion settled on a periodic orbit near it
+// (hunting: amplitude within 50 %, the DF's own error can be tens of percent; forced: the first
+// harmonic within 25 % of the DF response, phase included, which tells the middle branch of an
+// S-curve from the upper one), and Floquet agrees. `miss` is that distance.
+void judge(ValidationPoint& vp, const SimRun& run, bool compare_frequency, double miss) {
   const auto& st = run.steady;
   vp.outcome = st.outcome;
   vp.events = st.events;
   vp.floquet_max = run.floquet_max;
-  const bool landed = st.outcome == "periodic" && std::fabs(vp.sim_amplitude / vp.df_amplitude - 1.0) < 0.1;
+  const bool landed = st.outcome == "periodic" && miss < (compare_frequency ? 0.5 : 0.25);
   vp.sim_verdict = landed && (std::isnan(run.floquet_max) || run.floquet_stable) ? "stable" : "unstable";
-  if (st.outcome == "periodic" && std::fabs(vp.sim_amplitude / vp.df_amplitude - 1.0) < 0.5) {
+  if (landed) {
     vp.amplitude_error = vp.sim_amplitude / vp.df_amplitude - 1.0;
     vp.frequency_error = compare_frequency ? vp.sim_frequency / vp.df_frequency - 1.0 : kNaN;
   } else {
@@ -103,7 +106,7 @@ std::size_t nearest(const std::vector<LocusPoint>& pts, double p, double A) {
 }
 
 // Speed ramp-down from a settled hunting state: the speed where the per-period amplitude has
-// fallen below a fifth of its value at the start of the ramp.
+// fallen below the fraction ramp_stop of its value at the start of the ramp.
 RampResult ramp_down(const model::Model& m, const HuntingOptions& ho, const LocusPoint& start, double rate,
                      const SimSettings& s) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -126,13 +129,23 @@ RampResult ramp_down(const model::Model& m, const HuntingOptions& ho, const Locu
       lo = std::min(lo, y), hi = std::max(hi, y);
     }
     rr.trace.emplace_back(ode.parameter(in.t()), 0.5 * (hi - lo));
-    if (0.5 * (hi - lo) < 0.2 * A0) {
+    if (0.5 * (hi - lo) < s.ramp_stop * A0) {
       rr.stop = ode.parameter(in.t());
       break;
     }
   }
   rr.cpu_ms = ms_since(t0);
   return rr;
+}
+
+double extrapolate_stop(const std::vector<RampResult>& r) {
+  if (r.size() < 3) return r.empty() ? kNaN : r.back().stop;
+  const double v1 = r[r.size() - 3].stop, v2 = r[r.size() - 2].stop, v3 = r.back().stop;
+  const bool halving = std::fabs(r[r.size() - 2].rate / r[r.size() - 3].rate - 0.5) < 1e-9 &&
+                       std::fabs(r.back().rate / r[r.size() - 2].rate - 0.5) < 1e-9;
+  const double q = (v3 - v2) / (v2 - v1);
+  if (!halving || !std::isfinite(q) || !(q > 0.0 && q < 1.0)) return kNaN;
+  return v3 + (v3 - v2) * q / (1.0 - q);
 }
 
 }  // namespace
@@ -155,7 +168,7 @@ Validation validate_hunting(const model::Model& m, const HuntingOptions& ho, con
     vp.sim_amplitude = run.steady.amplitude[static_cast<std::size_t>(ho.ref_dof)];
     vp.sim_frequency = run.steady.frequency;
     vp.df_verdict = pt.stability.stable ? "stable" : "unstable";
-    judge(vp, run, true);
+    judge(vp, run, true, std::fabs(vp.sim_amplitude / vp.df_amplitude - 1.0));
     vp.cpu_ms = ms_since(t0);
     if (!s.quiet)
       std::cerr << "validate: point " << k + 1 << "/" << idx.size() << " at " << m.parameter() << " = " << pt.p
@@ -167,7 +180,7 @@ Validation validate_hunting(const model::Model& m, const HuntingOptions& ho, con
   if (!df.folds.empty())
     for (const auto& pt : df.points)
       if (pt.stability.stable &&
-          (!start || std::fabs(pt.p - 1.25 * df.nonlinear_critical) < std::fabs(start->p - 1.25 * df.nonlinear_critical)))
+          (!start || std::fabs(pt.p - 1.1 * df.nonlinear_critical) < std::fabs(start->p - 1.1 * df.nonlinear_critical)))
         start = &pt;
   if (start)
     for (double rate : s.ramp_rates) {
@@ -176,6 +189,7 @@ Validation validate_hunting(const model::Model& m, const HuntingOptions& ho, con
         std::cerr << "validate: ramp-down at " << rate << " per s from " << start->p << ": hunting stopped at "
                   << v.ramps.back().stop << "\n";
     }
+  v.sim_critical = extrapolate_stop(v.ramps);
   aggregate(v);
   return v;
 }
@@ -189,7 +203,7 @@ std::vector<std::pair<double, double>> stepped_sweep(const model::Model& m, cons
   const double AR = fo.amplitudes.front();
   problems::ForcedResponse fr(m, model::VectorXcd::Ones(m.ni()), fo.sweep, AR);
   std::vector<double> state;
-  double t = 0.0;
+  double t = 0.0, prev_w = 0.0;
   for (int i = 0; i < N; ++i) {
     const double w = up ? fo.w_min + (fo.w_max - fo.w_min) * i / (N - 1) : fo.w_max - (fo.w_max - fo.w_min) * i / (N - 1);
     simulation::HybridOde ode(m, s.ode);
@@ -205,9 +219,13 @@ std::vector<std::pair<double, double>> stepped_sweep(const model::Model& m, cons
     so.max_periods = s.max_periods;
     so.tol = s.tol;
     so.integrator = s.integrator;
+    // Continue in time with the forcing phase continuous: u = cos(w t) at the new frequency
+    // starts where the old one left off (a phase jump would kick the state across basins).
+    t = prev_w > 0.0 ? t * prev_w / w : t;
     const auto st = simulation::run_to_steady(ode, t, state, so);
     state = st.y_end;
     t = st.t_end;
+    prev_w = w;
     out.emplace_back(w, st.amplitude[static_cast<std::size_t>(fo.output_dof)]);
   }
   return out;
@@ -250,7 +268,10 @@ Validation validate_forced(const model::Model& m, const ForcedOptions& fo, const
     vp.df_frequency = vp.sim_frequency = pt.w;
     vp.sim_amplitude = run.steady.amplitude[static_cast<std::size_t>(fo.output_dof)];
     vp.df_verdict = pt.stability.stable ? "stable" : "unstable";
-    judge(vp, run, false);
+    const auto& h = run.steady.first_harmonic;
+    const double miss = h.empty() ? 1.0 : std::abs(h[static_cast<std::size_t>(fo.output_dof)] - pt.X(fo.output_dof)) /
+                                              std::abs(pt.X(fo.output_dof));
+    judge(vp, run, false, miss);
     vp.cpu_ms = ms_since(t0);
     if (!s.quiet)
       std::cerr << "validate: point " << k + 1 << "/" << idx.size() << " at w = " << pt.w << ": DF " << vp.df_verdict

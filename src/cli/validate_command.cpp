@@ -66,7 +66,9 @@ io::Json summary(const model::Model& m, const std::string& analysis, const analy
     io::Json ramps = io::Json::array();
     for (const auto& r : v.ramps) ramps.push(io::Json::object().set("rate", r.rate).set("stop_speed", num_or_null(r.stop)));
     j.set("ramps", ramps);
-    j.set("sim_nonlinear_critical_speed", v.ramps.empty() ? io::Json() : num_or_null(v.ramps.back().stop));
+    j.set("sim_nonlinear_critical_speed", num_or_null(v.sim_critical));
+    j.set("sim_nonlinear_critical_speed_note",
+          "rate -> 0 limit (Aitken) of the speeds where hunting stopped in ramps of halving rate");
   } else {
     j.set("df_jump_frequencies", list(v.df_jumps)).set("sim_jump_frequencies", list(v.sim_jumps));
   }

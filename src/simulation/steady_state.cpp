@@ -92,7 +92,16 @@ SteadyState run_to_steady(HybridOde& ode, double t0, const std::vector<double>& 
     const std::size_t m = std::min<std::size_t>(ct.size() - 1, 4);
     r.frequency = 2.0 * M_PI * static_cast<double>(m) / (ct.back() - ct[ct.size() - 1 - m]);
   }
-  if (o.forced) r.frequency = 2.0 * M_PI / o.period;
+  if (o.forced) {
+    r.frequency = 2.0 * M_PI / o.period;
+    const std::size_t N = last_t.size() - 1;  // one period of equally spaced samples
+    for (int j = 0; j < n; ++j) {
+      std::complex<double> X = 0.0;
+      for (std::size_t i = 0; i < N; ++i)
+        X += last_y[i][static_cast<std::size_t>(j)] * std::exp(std::complex<double>(0.0, -r.frequency * last_t[i]));
+      r.first_harmonic.push_back(2.0 * X / static_cast<double>(N));
+    }
+  }
   r.events = in.events();
   r.t_end = in.t();
   r.y_end = in.y();
@@ -147,8 +156,20 @@ Floquet floquet(HybridOde& ode, double t, const std::vector<double>& y, double T
   for (double v : y) scale = std::max(scale, std::fabs(v));
   // Autonomous: the Poincare map on the section q_ref = y_ref (multipliers without the trivial
   // one); forced: the monodromy over the forcing period.
-  const int dir_index = ode.n() + ref;
-  const double q0 = y[static_cast<std::size_t>(ref)], dir = y[static_cast<std::size_t>(dir_index)] >= 0 ? 1.0 : -1.0;
+  // The section is the upward crossing of the orbit's mean level of q_ref: transversal, unlike a
+  // section through an arbitrary point (near a turning point the return time is ill-conditioned).
+  double q0 = 0.0, dir = 1.0;
+  std::vector<double> ys = y;
+  if (autonomous) {
+    Integrator in(ode, t, y, io);
+    double lo = 1e300, hi = -1e300;
+    for (int i = 1; i <= 64; ++i) {
+      in.advance(t + T * i / 64);
+      lo = std::min(lo, in.y()[static_cast<std::size_t>(ref)]), hi = std::max(hi, in.y()[static_cast<std::size_t>(ref)]);
+    }
+    q0 = 0.5 * (lo + hi);
+    ys = next_crossing(ode, t, y, T, ref, q0, dir, io);
+  }
   std::vector<int> coords;
   for (int j = 0; j < N; ++j)
     if (!autonomous || j != ref) coords.push_back(j);
@@ -159,8 +180,8 @@ Floquet floquet(HybridOde& ode, double t, const std::vector<double>& y, double T
   Eigen::MatrixXd Phi(M, M);
   for (int jj = 0; jj < M; ++jj) {
     const auto j = static_cast<std::size_t>(coords[static_cast<std::size_t>(jj)]);
-    std::vector<double> yp = y, ym = y;
-    const double h = 1e-6 * std::max(std::fabs(y[j]), 1e-3 * scale);
+    std::vector<double> yp = ys, ym = ys;
+    const double h = 1e-6 * std::max(std::fabs(ys[j]), 1e-3 * scale);
     yp[j] += h;
     ym[j] -= h;
     const std::vector<double> op = map(yp), om = map(ym);

@@ -21,6 +21,7 @@ struct SimSettings {
   double tol = 1e-5;     // per-period amplitude change that counts as settled
   bool floquet = true;
   std::vector<double> ramp_rates;  // parameter units per second, slowest last (hunting)
+  double ramp_stop = 0.5;          // hunting has stopped below this fraction of the start amplitude
   int sweep_points = 40;           // stepped frequency sweep (forced)
   bool quiet = false;
   // [simulate] keys: rtol, atol, method (bdf | adams), friction (events | regularised), eps,

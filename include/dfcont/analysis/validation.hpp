@@ -42,6 +42,9 @@ struct Validation {
   // Hunting.
   double df_critical = 0.0;
   std::vector<RampResult> ramps;
+  // Rate -> 0 limit of the stop speed: Aitken extrapolation of the three slowest ramps (rates
+  // halving, the stop speed converging geometrically); NaN when that does not hold.
+  double sim_critical = 0.0;
   // Forced.
   std::vector<double> df_jumps, sim_jumps;
   std::vector<std::pair<double, double>> sweep_up, sweep_down;  // (frequency, amplitude)

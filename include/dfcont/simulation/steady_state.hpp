@@ -2,6 +2,7 @@
 // Steady states from simulation: integrate period by period until the per-period amplitude of
 // every DOF settles (a periodic orbit), or the motion decays or grows; the frequency from
 // mean-level crossings; Floquet multipliers of the orbit from differences of the period map.
+#include <complex>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,9 @@ struct SteadyState {
   long events = 0;
   double t_end = 0.0;
   std::vector<double> y_end;
+  // Forced runs: first-harmonic complex amplitude of each DOF over the last period, in the DF
+  // convention q = Re(X e^{jwt}) (so it compares with the DF response, phase included).
+  std::vector<std::complex<double>> first_harmonic;
 };
 
 SteadyState run_to_steady(HybridOde& ode, double t0, const std::vector<double>& y0, const SteadyOptions& o,
