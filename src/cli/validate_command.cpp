@@ -101,6 +101,70 @@ std::string plot(const model::Model& m, const std::string& analysis, const analy
   return p.str();
 }
 
+std::string pct(double v) {
+  if (!std::isfinite(v)) return "-";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f %%", 100.0 * v);
+  return b;
+}
+std::string g(double v) {
+  if (!std::isfinite(v)) return "-";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+// A markdown section for validation/REPORT.md, its notes derived from the numbers.
+std::string report_md(const std::string& case_path, const model::Model& m, const std::string& analysis,
+                      const analysis::Validation& v) {
+  const bool hunt = analysis == "hunting";
+  const std::string stem = default_out_dir(case_path).substr(4);
+  std::string s = "## " + stem + " (" + analysis + ", model " + m.name() + ")\n\n";
+  s += "![" + stem + "](out/" + stem + "/validation.svg)\n\n";
+  s += "| " + std::string(hunt ? m.parameter() : "w (rad/s)") +
+       " | DF amplitude | simulated | error | DF w | simulated w | error | DF | simulation | Floquet max |\n";
+  s += "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& p : v.points)
+    s += "| " + g(p.p) + " | " + g(p.df_amplitude) + " | " + g(p.sim_amplitude) + " | " + pct(p.amplitude_error) +
+         " | " + g(p.df_frequency) + " | " + g(p.sim_frequency) + " | " + pct(p.frequency_error) + " | " +
+         p.df_verdict + " | " + p.sim_verdict + " (" + p.outcome + ") | " + g(p.floquet_max) + " |\n";
+  s += "\nAmplitude error: max " + pct(v.max_amplitude_error) + ", median " + pct(v.median_amplitude_error);
+  if (hunt) s += "; frequency error: max " + pct(v.max_frequency_error) + ", median " + pct(v.median_frequency_error);
+  s += ". Stability verdicts agree at " + std::to_string(v.agreements) + " of " + std::to_string(v.points.size()) +
+       " points.\n\n";
+  if (hunt && !v.ramps.empty()) {
+    s += "Speed ramp-down (hunting stops where the amplitude falls below the ramp_stop fraction):\n\n| rate | stop |\n|---|---|\n";
+    for (const auto& r : v.ramps) s += "| " + g(r.rate) + " | " + g(r.stop) + " |\n";
+    s += "\nDF nonlinear critical " + m.parameter() + ": " + g(v.df_critical) + "; simulated (rate -> 0): " +
+         g(v.sim_critical) + " (" + pct(v.sim_critical / v.df_critical - 1.0) + ").\n\n";
+  }
+  if (!hunt) {
+    std::string dj, sj;
+    for (double x : v.df_jumps) dj += (dj.empty() ? "" : ", ") + g(x);
+    for (double x : v.sim_jumps) sj += (sj.empty() ? "" : ", ") + g(x);
+    s += "Jump frequencies: DF " + (dj.empty() ? std::string("none") : dj) + "; simulated sweeps up and down " +
+         (sj.empty() ? std::string("none") : sj) + " (to the sweep's frequency step).\n\n";
+  }
+  // Honest notes: where the single-harmonic DF is off, say so and why.
+  if (std::isfinite(v.max_amplitude_error) && v.max_amplitude_error > 0.05) {
+    const analysis::ValidationPoint* worst = nullptr;
+    for (const auto& p : v.points)
+      if (std::isfinite(p.amplitude_error) && (!worst || std::fabs(p.amplitude_error) > std::fabs(worst->amplitude_error)))
+        worst = &p;
+    s += "Note: the DF amplitude is off by up to " + pct(v.max_amplitude_error) + " (at " + g(worst->p) +
+         "): there the motion is far from a single sinusoid, which the DF assumes (insufficient filtering "
+         "of the harmonics by the linear part, seed section 3.1).\n\n";
+  }
+  if (std::isfinite(v.max_frequency_error) && v.max_frequency_error > 0.05)
+    s += "Note: the DF frequency is off by up to " + pct(v.max_frequency_error) +
+         ": the higher harmonics that the DF neglects shift the period of a strongly nonlinear cycle.\n\n";
+  if (v.agreements < static_cast<int>(v.points.size()))
+    s += "Note: the verdicts differ at " + std::to_string(v.points.size() - static_cast<std::size_t>(v.agreements)) +
+         " point(s); near a fold both verdicts are marginal, and a grazing contact makes the Poincare map "
+         "non-smooth, so finite-difference multipliers there are uncertain.\n\n";
+  return s;
+}
+
 }  // namespace
 
 int run_validate(const std::vector<std::string>& args) {
@@ -114,7 +178,7 @@ int run_validate(const std::vector<std::string>& args) {
       "out", po::value(&out_dir), "output directory (default out/CASE)")("quiet", "no progress on stderr");
   const po::variables_map vm = parse_args(args, opts, "case", case_path);
   if (vm.count("help")) {
-    std::cout << opts << "\nWrites DIR/validation.csv, DIR/summary.json and DIR/validation.svg.\n"
+    std::cout << opts << "\nWrites DIR/validation.csv, DIR/summary.json, DIR/validation.svg and DIR/report.md.\n"
                          "Example: dfcont validate cases/wheelset_deadband.ini --points 8\n";
     return 0;
   }
@@ -145,6 +209,7 @@ int run_validate(const std::vector<std::string>& args) {
   write_csv(out_dir + "/validation.csv", c.model, which == "hunting" ? c.model.parameter() : "frequency", v);
   io::write_atomic(out_dir + "/summary.json", summary(c.model, which, v).dump());
   io::write_atomic(out_dir + "/validation.svg", plot(c.model, which, v, branch));
+  io::write_atomic(out_dir + "/report.md", report_md(case_path, c.model, which, v));
   std::cout << "wrote " << out_dir << "/validation.csv, summary.json and validation.svg (" << v.points.size()
             << " points, stability agrees at " << v.agreements << ")\n";
   return 0;

@@ -167,18 +167,28 @@ void HybridOde::update_modes(double t, double* y, const int* found) {
     auto& f = frictions_[static_cast<std::size_t>(worst)];
     f.mode = static_cast<int>(sign(f.lambda));  // it slips the way the held force pushes
   }
-  // Play operators: yield when the spring reaches the slider's range moving outward, unload at z' = 0.
+  // Play operators: yield when the spring reaches the slider's range moving outward, unload when
+  // z' turns back. "Moving" looks a little ahead (z' + z'' tau): at a turning point on the yield
+  // surface z' is zero to within the root tolerance and the acceleration decides; deciding on the
+  // sign of z' alone lets the switching function graze zero forever.
+  evaluate(t, y);
+  solve_stuck();
   for (std::size_t i = 0; i < plays_.size(); ++i) {
     auto& pl = plays_[i];
     double& s = y[2 * n_ + pl.state];
-    const double r = z_(pl.e) - s, zd = zd_(pl.e);
+    const auto e = static_cast<std::size_t>(pl.e);
+    const double r = z_(pl.e) - s;
+    const double zdd = mats_.c[e].dot(acc_) + mats_.g[e].dot(udd_);
+    const double tau = 1e-7 * (1.0 + std::fabs(t)), ahead = zd_(pl.e) + zdd * tau;
     if (pl.mode != 0) {
-      if (found && found[base_p + 2 * static_cast<int>(i)] != 0) pl.mode = 0;
+      if (found && found[base_p + 2 * static_cast<int>(i)] != 0 && ahead * pl.mode <= 0.0) pl.mode = 0;
       continue;
     }
-    if (std::fabs(r) >= pl.width * (1 - 1e-9)) {
-      s = z_(pl.e) - sign(r) * pl.width;  // exactly on the yield surface
-      if (zd * r > 0.0) pl.mode = static_cast<int>(sign(r));
+    // Yielding: put the slider exactly on its surface (remove the root's tolerance). Staying
+    // elastic: leave the state alone, or the switching function is reset to zero every event.
+    if (std::fabs(r) >= pl.width * (1 - 1e-9) && ahead * r > 0.0) {
+      s = z_(pl.e) - sign(r) * pl.width;
+      pl.mode = static_cast<int>(sign(r));
     }
   }
 }

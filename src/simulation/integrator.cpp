@@ -7,6 +7,8 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "dfcont/error.hpp"
 
@@ -96,6 +98,13 @@ void Integrator::advance(double t_out) {
       ++events_;
       cascade = t_ - last_event > 1e-12 * std::max(1.0, std::fabs(t_)) ? 0 : cascade + 1;
       last_event = t_;
+      if (std::getenv("DFCONT_EVENT_TRACE") && cascade > 990) {
+        std::fprintf(stderr, "event at t=%.17g roots:", t_);
+        for (int v : found) std::fprintf(stderr, " %d", v);
+        std::fprintf(stderr, " y:");
+        for (double v : y_) std::fprintf(stderr, " %.6g", v);
+        std::fprintf(stderr, "\n");
+      }
       if (cascade > 1000)
         throw Error("simulation: more than 1000 switching events at t = " + fmt(t_) +
                     " without progress (stick-slip chattering); try a smaller rtol or the regularised mode");
