@@ -149,3 +149,32 @@ TEST(Cli, ForcedWritesBranchSummaryPlotAndFoldCurve) {
   EXPECT_NE(err.find("sideways"), std::string::npos) << err;
   fs::remove_all(out);
 }
+
+TEST(Cli, SimulateAndValidateWriteTheirFiles) {
+  const fs::path out = fs::temp_directory_path() / ("dfcont_sim_cli_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string c = std::string(DFCONT_SOURCE_DIR) + "/cases/rayleigh.ini";
+  ASSERT_EQ(run("simulate " + c + " --quiet --t-end 30 --samples 600 --y0 2,0 --out " + out.string()), 0);
+  const auto t = dfcont::io::read_table((out / "timehistory.csv").string());
+  ASSERT_EQ(t.column("t").size(), 601u);
+  // Rayleigh at zeta = 0.1 from y = 2: by t = 30 the cycle has amplitude ~1.16 (validation tests).
+  double mx = 0.0;
+  for (std::size_t i = 400; i < 601; ++i) mx = std::max(mx, std::fabs(t.column("y")[i]));
+  EXPECT_NEAR(mx, 1.16, 0.03);
+  EXPECT_GT(fs::file_size(out / "timehistory.svg"), 2000u);
+  ASSERT_EQ(run("validate " + c + " --quiet --points 3 --out " + out.string()), 0);
+  std::ifstream js(out / "summary.json");
+  std::stringstream ss;
+  ss << js.rdbuf();
+  for (const char* k : {"\"points\"", "\"df_amplitude\"", "\"sim_amplitude\"", "\"amplitude_error\"",
+                        "\"df_stability\"", "\"sim_stability\"", "\"agree\"", "\"max_amplitude_error\"",
+                        "\"median_amplitude_error\"", "\"df_nonlinear_critical_speed\"", "\"sim_nonlinear_critical_speed\""})
+    EXPECT_NE(ss.str().find(k), std::string::npos) << k;
+  EXPECT_TRUE(fs::exists(out / "validation.csv") && fs::exists(out / "validation.svg") && fs::exists(out / "report.md"));
+  std::string err;
+  EXPECT_EQ(run("simulate " + c + " --y0 1,2,3", &err), 2);
+  EXPECT_NE(err.find("--y0"), std::string::npos) << err;
+  EXPECT_EQ(run("validate " + c + " --analysis forced", &err), 2);
+  EXPECT_NE(err.find("[forced]"), std::string::npos) << err;
+  fs::remove_all(out);
+}

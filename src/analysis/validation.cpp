@@ -231,12 +231,16 @@ std::vector<std::pair<double, double>> stepped_sweep(const model::Model& m, cons
   return out;
 }
 
-// Frequencies (midpoints) where successive steps of a sweep change amplitude by more than 1.5x.
+// Frequencies (midpoints) where successive steps of a sweep change the amplitude by a jump: by
+// more than 1.5x and by more than a fifth of the sweep's largest amplitude (small responses far
+// from resonance change fast in ratio without jumping).
 std::vector<double> jumps(const std::vector<std::pair<double, double>>& sw) {
+  double top = 0.0;
+  for (const auto& p : sw) top = std::max(top, p.second);
   std::vector<double> j;
   for (std::size_t i = 1; i < sw.size(); ++i) {
-    const double r = sw[i].second / std::max(sw[i - 1].second, 1e-300);
-    if (r > 1.5 || r < 1.0 / 1.5) j.push_back(0.5 * (sw[i].first + sw[i - 1].first));
+    const double a = sw[i - 1].second, b = sw[i].second, r = b / std::max(a, 1e-300);
+    if ((r > 1.5 || r < 1.0 / 1.5) && std::fabs(b - a) > 0.2 * top) j.push_back(0.5 * (sw[i].first + sw[i - 1].first));
   }
   return j;
 }

@@ -57,7 +57,15 @@ SteadyState run_to_steady(HybridOde& ode, double t0, const std::vector<double>& 
       for (const auto& s : wy) lo = std::min(lo, s[static_cast<std::size_t>(j)]), hi = std::max(hi, s[static_cast<std::size_t>(j)]);
       amp[static_cast<std::size_t>(j)] = 0.5 * (hi - lo);
     }
-    if (first.empty()) first = amp;
+    if (first.empty()) {
+      // Reference scale: the first period's amplitude, or the initial offset and speed when a
+      // friction part holds the motion still in that period.
+      first = amp;
+      for (int j = 0; j < n; ++j)
+        first[static_cast<std::size_t>(j)] =
+            std::max({amp[static_cast<std::size_t>(j)], std::fabs(y0[static_cast<std::size_t>(j)]),
+                      std::fabs(y0[static_cast<std::size_t>(n + j)]) * T / (2.0 * M_PI)});
+    }
     const auto c = crossings(wt, wy, o.ref);
     for (double x : c)
       if (ct.empty() || x > ct.back() + 1e-9 * T) ct.push_back(x);
@@ -68,11 +76,15 @@ SteadyState run_to_steady(HybridOde& ode, double t0, const std::vector<double>& 
     if (aprev > 0.0 && a > 0.0) r.growth_rate = std::log(a / aprev) / T;
     r.amplitude = amp;
     last_t = wt, last_y = wy;
+    // Decayed: every DOF at rest relative to its scale (one DOF held by friction is not rest).
+    double rel_max = 0.0;
+    for (int j = 0; j < n; ++j)
+      rel_max = std::max(rel_max, amp[static_cast<std::size_t>(j)] / std::max(first[static_cast<std::size_t>(j)], 1e-300));
     if (!std::isfinite(a) || a > o.growth_cap * a0) {
       r.outcome = "grows";
       break;
     }
-    if (a < o.decay_floor * a0) {
+    if (rel_max < o.decay_floor) {
       r.outcome = "decays";
       break;
     }
@@ -87,7 +99,7 @@ SteadyState run_to_steady(HybridOde& ode, double t0, const std::vector<double>& 
       break;
     }
   }
-  if (r.outcome.empty()) r.outcome = r.growth_rate < 0.0 ? "decays" : "not settled";
+  if (r.outcome.empty()) r.outcome = !o.forced && r.growth_rate < 0.0 ? "decays" : "not settled";
   if (ct.size() >= 2) {
     const std::size_t m = std::min<std::size_t>(ct.size() - 1, 4);
     r.frequency = 2.0 * M_PI * static_cast<double>(m) / (ct.back() - ct[ct.size() - 1 - m]);

@@ -18,7 +18,7 @@ struct SimSettings {
   simulation::OdeOptions ode;
   simulation::IntegratorOptions integrator;
   int max_periods = 300;
-  double tol = 1e-5;     // per-period amplitude change that counts as settled
+  double tol = 1e-4;     // per-period amplitude change that counts as settled
   bool floquet = true;
   std::vector<double> ramp_rates;  // parameter units per second, slowest last (hunting)
   double ramp_stop = 0.5;          // hunting has stopped below this fraction of the start amplitude
