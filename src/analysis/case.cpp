@@ -49,9 +49,10 @@ bool has_section(const io::CaseConfig& cfg, const std::string& name) {
 
 Case load_case(const std::string& path, const std::vector<std::string>& overrides) {
   io::CaseConfig cfg(path, overrides);
-  Case c{models::build_model(cfg), std::nullopt, std::nullopt, {}};
+  Case c{models::build_model(cfg), std::nullopt, std::nullopt, std::nullopt, {}};
   if (has_section(cfg, "hunting")) c.hunting = HuntingOptions::read(cfg, "hunting");
   if (has_section(cfg, "forced")) c.forced = ForcedOptions::read(cfg, c.model);
+  if (has_section(cfg, "random")) c.random = RandomOptions::read(cfg, c.model);
   c.sim = SimSettings::read(cfg);
   cfg.finish();
   return c;

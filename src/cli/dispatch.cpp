@@ -18,6 +18,7 @@ const std::vector<Command>& commands() {
       {"df", "tabulate an element's describing functions (SIDF, bias, Gaussian) to CSV + SVG", run_df},
       {"hunting", "hunting loci: limit-cycle amplitude versus speed by continuation, folds, stability", run_hunting},
       {"forced", "forced response versus frequency or input amplitude: jump resonances, fold curve, cusp", run_forced},
+      {"random", "random response by statistical linearization: Lyapunov and frequency domain, PSDs", run_random},
       {"simulate", "time integration of the model's exact nonlinear equations (CVODE, switching events)", run_simulate},
       {"validate", "DF results against simulation: points along a branch, ramp-down, frequency sweeps", run_validate},
   };

@@ -8,6 +8,7 @@
 
 #include "dfcont/analysis/forced.hpp"
 #include "dfcont/analysis/hunting.hpp"
+#include "dfcont/analysis/random.hpp"
 #include "dfcont/io/case_file.hpp"
 #include "dfcont/simulation/hybrid_ode.hpp"
 #include "dfcont/simulation/integrator.hpp"
@@ -33,6 +34,7 @@ struct Case {
   model::Model model;
   std::optional<HuntingOptions> hunting;
   std::optional<ForcedOptions> forced;
+  std::optional<RandomOptions> random;
   SimSettings sim;
 };
 Case load_case(const std::string& path, const std::vector<std::string>& overrides = {});

@@ -25,6 +25,7 @@ int run_df(const std::vector<std::string>& args);
 int run_hunting(const std::vector<std::string>& args);
 int run_forced(const std::vector<std::string>& args);
 int run_simulate(const std::vector<std::string>& args);
+int run_random(const std::vector<std::string>& args);
 int run_validate(const std::vector<std::string>& args);
 
 // out/STEM for a case file path/STEM.ini.

@@ -2,6 +2,7 @@
 // Adaptive Gauss-Kronrod (7/15) quadrature. Describing functions of
 // piecewise-smooth laws are integrated piece by piece between breakpoints, where
 // each piece is smooth and the rule converges geometrically.
+#include <Eigen/Core>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -12,6 +13,11 @@ namespace dfcont::numerics {
 
 inline double magnitude(double v) { return std::fabs(v); }
 inline double magnitude(std::complex<double> v) { return std::abs(v); }
+// Vector-valued integrands (several spectral moments from one transfer-function solve).
+template <class D>
+double magnitude(const Eigen::MatrixBase<D>& v) {
+  return v.size() ? v.cwiseAbs().maxCoeff() : 0.0;
+}
 template <std::size_t N>
 double magnitude(const std::array<double, N>& v) {
   double m = 0.0;

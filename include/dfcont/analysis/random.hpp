@@ -1,0 +1,40 @@
+#pragma once
+// Random response of a case: the statistical-linearization fixed point by both solvers, rms of
+// every DOF, rate and element input, and PSDs. Track classes 4/5/6 use the seed's section 7.3
+// values of K in S = K V / (w0^2 + w^2). No I/O here.
+#include <string>
+#include <vector>
+
+#include "dfcont/io/case_file.hpp"
+#include "dfcont/problems/random_response.hpp"
+
+namespace dfcont::analysis {
+
+struct RandomOptions {
+  problems::RandomInput input;
+  problems::Hysteresis hysteresis = problems::Hysteresis::narrowband;
+  bool substitution = false;     // the seed's substitution instead of Newton
+  double psd_w_min = 0.1, psd_w_max = 100.0;
+  int psd_points = 400;
+  std::string input_units = "input units";
+  // [random] keys: input (white | track), Q, class (4 | 5 | 6) or K, w0, shape, hysteresis
+  // (narrowband | auxiliary), solver (newton | substitution), psd_w_min, psd_w_max, psd_points,
+  // input_units.
+  static RandomOptions read(io::CaseConfig& cfg, const model::Model& m);
+};
+
+// The seed's section 7.3 alignment roughness K (rad ft) for track classes 4, 5, 6.
+double track_class_K(int track_class);
+
+struct RandomResult {
+  std::vector<problems::Sigma> unknowns;
+  problems::RandomResponse::Solution frequency, lyapunov;  // lyapunov.why set when not applicable
+  bool lyapunov_run = false;
+  problems::RandomResponse::Stats stats;
+  std::vector<double> psd_w;
+  Eigen::MatrixXd psd;
+};
+
+RandomResult random_response(const model::Model& m, const RandomOptions& o);
+
+}  // namespace dfcont::analysis

@@ -1,0 +1,86 @@
+#pragma once
+// Random response by statistical linearization (seed sections 3.8, 7). A scalar Gaussian input
+// xi(t) drives the model's inputs u_k = s_k xi(t - lag_k); every element is replaced by its
+// Gaussian DF at the standard deviation of its own input (seed 3-84), or, for a series
+// spring-slider, optionally by the seed's auxiliary moment state M' = K z' - a(sigma_M) M (3-86).
+// Two solvers of the linearized system: the Lyapunov equation 0 = A P + P A^T + Q G G^T (3-80)
+// with the track spectrum realised as a shaping filter (3-88), and frequency-domain integrals of
+// |H(jw)|^2 S(w) with the input delays (7-1..7-7). Conventions: spectra are one-sided in w (rad/s),
+// sigma^2 = int_0^inf S(w) dw; white noise of intensity Q (E[w(t) w(t + tau)] = Q delta(tau)) has
+// S = Q / pi; the track spectrum S = K V / (w0^2 + w^2) (3-87) is white noise of intensity pi K V
+// through xi' = -w0 xi + w (the seed prints +w0, an unstable filter).
+#include <complex>
+#include <string>
+#include <vector>
+
+#include "dfcont/model/model.hpp"
+
+namespace dfcont::problems {
+
+using model::cplx;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+struct RandomInput {
+  enum class Kind { white, track } kind = Kind::white;
+  double Q = 0.0;            // white: intensity
+  double K = 0.0, w0 = 0.0;  // track: S = K V / (w0^2 + w^2), V = the model parameter
+  std::vector<double> shape; // weight of each model input (default 1)
+  double spectrum(double w, double V) const;  // one-sided S(w) of xi
+};
+
+enum class Hysteresis { narrowband, auxiliary };
+
+// One unknown standard deviation: of an element's input, of its rate, or of an auxiliary moment.
+struct Sigma {
+  int element;
+  enum class Of { input, rate, moment } of;
+  std::string label;
+};
+
+class RandomResponse {
+ public:
+  RandomResponse(const model::Model& m, RandomInput in, Hysteresis h = Hysteresis::narrowband);
+  const std::vector<Sigma>& unknowns() const { return sig_; }
+  // The sigmas the linearized system produces when its DFs are taken at `s`.
+  VectorXd lyapunov(const VectorXd& s) const;
+  VectorXd frequency(const VectorXd& s) const;
+  // Self-consistent sigmas: Newton on log sigma (finite-difference Jacobian, backtracking), or
+  // the seed's substitution as a baseline.
+  struct Solution {
+    bool converged = false;
+    VectorXd sigma;
+    int iterations = 0;
+    double residual = 0.0;  // max |log(computed / assumed)|
+    std::string why;
+  };
+  Solution solve(bool use_frequency_domain, bool substitution = false, double tol = 1e-12, int max_iter = 100) const;
+
+  // Statistics of the converged system (frequency domain): rms of each DOF, its rate and
+  // acceleration; rms of each element input; and PSDs (one-sided) on a frequency grid.
+  struct Stats {
+    VectorXd rms_q, rms_qdot, rms_qddot, rms_input;
+  };
+  Stats statistics(const VectorXd& s) const;
+  // PSD of each DOF (columns) at the frequencies w.
+  MatrixXd psd(const VectorXd& s, const std::vector<double>& w) const;
+  bool delay_free() const;
+  double parameter() const { return mats_.M.size() ? p_ : 0.0; }
+
+ private:
+  // Complex response of the DOFs and element inputs to a unit xi at frequency w.
+  void transfer(const VectorXd& s, double w, model::VectorXcd& q, model::VectorXcd& z) const;
+  std::vector<cplx> gains(const VectorXd& s, double w) const;  // N_e(jw)
+  double aux_rate(const VectorXd& s, int e) const;
+  VectorXd integrate(const VectorXd& s, int what) const;  // frequency-domain moments
+  const model::Model& m_;
+  RandomInput in_;
+  Hysteresis hyst_;
+  double p_;
+  model::Matrices mats_;
+  std::vector<Sigma> sig_;
+  std::vector<int> aux_;  // elements with an auxiliary moment state
+  std::vector<double> cuts_;  // frequencies where the integrands peak
+};
+
+}  // namespace dfcont::problems

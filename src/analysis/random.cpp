@@ -1,0 +1,82 @@
+#include "dfcont/analysis/random.hpp"
+
+#include <cmath>
+
+#include "dfcont/error.hpp"
+
+namespace dfcont::analysis {
+
+using problems::RandomInput;
+
+double track_class_K(int c) {
+  switch (c) {
+    case 4: return 9.9e-5;
+    case 5: return 2.47e-5;
+    case 6: return 1.1e-5;
+    default: throw Error("track class " + std::to_string(c) + " has no roughness value (classes 4, 5, 6; seed 7.3)");
+  }
+}
+
+RandomOptions RandomOptions::read(io::CaseConfig& cfg, const model::Model& m) {
+  RandomOptions o;
+  const std::string k = "random.";
+  const std::string kind = cfg.text(k + "input");
+  if (kind != "white" && kind != "track")
+    throw Error(cfg.where() + ": key 'random.input' = '" + kind + "' must be white or track");
+  o.input.kind = kind == "white" ? RandomInput::Kind::white : RandomInput::Kind::track;
+  if (o.input.kind == RandomInput::Kind::white) {
+    o.input.Q = cfg.num(k + "Q");
+  } else {
+    const int cls = cfg.integer(k + "class", 0);
+    o.input.K = cls ? track_class_K(cls) : cfg.num(k + "K");
+    o.input.w0 = cfg.num(k + "w0");
+  }
+  o.input.shape = cfg.list(k + "shape", std::vector<double>(static_cast<std::size_t>(m.ni()), 1.0));
+  const std::string h = cfg.text(k + "hysteresis", "narrowband");
+  if (h != "narrowband" && h != "auxiliary")
+    throw Error(cfg.where() + ": key 'random.hysteresis' = '" + h + "' must be narrowband or auxiliary");
+  o.hysteresis = h == "auxiliary" ? problems::Hysteresis::auxiliary : problems::Hysteresis::narrowband;
+  const std::string solver = cfg.text(k + "solver", "newton");
+  if (solver != "newton" && solver != "substitution")
+    throw Error(cfg.where() + ": key 'random.solver' = '" + solver + "' must be newton or substitution");
+  o.substitution = solver == "substitution";
+  o.psd_w_min = cfg.num(k + "psd_w_min", o.psd_w_min);
+  o.psd_w_max = cfg.num(k + "psd_w_max", o.psd_w_max);
+  o.psd_points = cfg.integer(k + "psd_points", o.psd_points);
+  o.input_units = cfg.text(k + "input_units", o.input_units);
+  auto need = [&](bool ok, const std::string& key, double v, const char* what) {
+    if (!ok) throw Error(cfg.where() + ": key 'random." + key + "' = " + fmt(v) + " " + what);
+  };
+  if (o.input.kind == RandomInput::Kind::white) need(o.input.Q > 0, "Q", o.input.Q, "must be > 0");
+  else {
+    need(o.input.K > 0, "K", o.input.K, "must be > 0");
+    need(o.input.w0 > 0, "w0", o.input.w0, "must be > 0 (w0 = 0 is not a stationary process)");
+  }
+  need(static_cast<int>(o.input.shape.size()) == m.ni(), "shape", double(o.input.shape.size()), "entries: one per input");
+  need(o.psd_w_min > 0 && o.psd_w_max > o.psd_w_min, "psd_w_max", o.psd_w_max, "must exceed psd_w_min > 0");
+  need(o.psd_points >= 2, "psd_points", o.psd_points, "must be >= 2");
+  return o;
+}
+
+RandomResult random_response(const model::Model& m, const RandomOptions& o) {
+  RandomResult r;
+  const problems::RandomResponse rr(m, o.input, o.hysteresis);
+  r.unknowns = rr.unknowns();
+  r.frequency = rr.solve(true, o.substitution);
+  if (rr.delay_free()) {
+    r.lyapunov = rr.solve(false, o.substitution);
+    r.lyapunov_run = true;
+  } else {
+    r.lyapunov.why = "not run: the inputs have time delays (the state-space form has none)";
+  }
+  if (!r.frequency.converged)
+    throw Error("random response of model '" + m.name() + "': the frequency-domain fixed point did not converge (" +
+                r.frequency.why + ")");
+  r.stats = rr.statistics(r.frequency.sigma);
+  for (int i = 0; i < o.psd_points; ++i)
+    r.psd_w.push_back(o.psd_w_min * std::pow(o.psd_w_max / o.psd_w_min, double(i) / (o.psd_points - 1)));
+  r.psd = rr.psd(r.frequency.sigma, r.psd_w);
+  return r;
+}
+
+}  // namespace dfcont::analysis

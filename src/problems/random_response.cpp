@@ -1,0 +1,302 @@
+#include "dfcont/problems/random_response.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "dfcont/elements/builtin.hpp"
+#include "dfcont/error.hpp"
+#include "dfcont/numerics/quadrature.hpp"
+
+namespace dfcont::problems {
+
+using model::MatrixXcd;
+using model::VectorXcd;
+using std::numbers::pi;
+
+double RandomInput::spectrum(double w, double V) const {
+  return kind == Kind::white ? Q / pi : K * V / (w0 * w0 + w * w);
+}
+
+namespace {
+bool nonzero(const VectorXd& v) { return v.size() && v.cwiseAbs().maxCoeff() > 0.0; }
+}  // namespace
+
+RandomResponse::RandomResponse(const model::Model& m, RandomInput in, Hysteresis h)
+    : m_(m), in_(std::move(in)), hyst_(h), p_(m.parameter_value()), mats_(m.at(p_)) {
+  if (m.ni() == 0) throw Error("random response: model '" + m.name() + "' has no inputs");
+  if (in_.shape.empty()) in_.shape.assign(static_cast<std::size_t>(m.ni()), 1.0);
+  if (static_cast<int>(in_.shape.size()) != m.ni())
+    throw Error("random response: " + std::to_string(in_.shape.size()) + " input weights for " +
+                std::to_string(m.ni()) + " model inputs");
+  if (in_.kind == RandomInput::Kind::white ? !(in_.Q > 0) : !(in_.K > 0 && in_.w0 > 0))
+    throw Error("random response: the input needs Q > 0 (white) or K > 0 and w0 > 0 (track; w0 = 0 is not stationary)");
+  for (int e = 0; e < static_cast<int>(m.elements.size()); ++e) {
+    const auto ue = static_cast<std::size_t>(e);
+    const auto& el = *m.elements[ue].element;
+    const bool rate = el.uses_rate() || el.state_size() > 0;
+    if (rate && (nonzero(mats_.d[ue]) || nonzero(mats_.g[ue]) || nonzero(mats_.gd[ue])))
+      throw Error("random response: " + el.label() + " depends on the rate of an input with velocity or track "
+                  "terms, whose variance is unbounded under white-noise input");
+    const std::string name = m.elements[ue].element->name();
+    if (el.play_width() > 0.0 && hyst_ == Hysteresis::auxiliary) {
+      sig_.push_back({e, Sigma::Of::moment, "sigma_M(" + name + ")"});
+      aux_.push_back(e);
+      continue;
+    }
+    sig_.push_back({e, Sigma::Of::input, "sigma(" + name + ")"});
+    if (rate) sig_.push_back({e, Sigma::Of::rate, "sigma_dot(" + name + ")"});
+  }
+  // Natural frequencies of the linear model: where |H|^2 peaks, so the quadrature splits there.
+  for (const cplx& ev : model::eigenvalues(model::state_matrix(mats_, 0.0, model::linear_gains(m))))
+    if (ev.imag() > 0.0) cuts_.push_back(ev.imag());
+  if (in_.kind == RandomInput::Kind::track) cuts_.push_back(in_.w0);
+}
+
+bool RandomResponse::delay_free() const { return mats_.lag.size() == 0 || mats_.lag.cwiseAbs().maxCoeff() == 0.0; }
+
+double RandomResponse::aux_rate(const VectorXd& s, int e) const {
+  if (s.size() == 0) return 0.0;
+  for (std::size_t i = 0; i < sig_.size(); ++i)
+    if (sig_[i].element == e && sig_[i].of == Sigma::Of::moment) {
+      const auto* j = dynamic_cast<const elements::Jenkins*>(m_.elements[static_cast<std::size_t>(e)].element.get());
+      if (!j) throw Error("random response: the auxiliary moment state is defined for the jenkins element only");
+      return j->seed_auxiliary_rate(s(static_cast<int>(i)));  // (Kbar/psi0) erfc(K psi0/(sqrt2 sigma_M)), 3-86
+    }
+  return 0.0;
+}
+
+std::vector<cplx> RandomResponse::gains(const VectorXd& s, double w) const {
+  std::vector<cplx> N;
+  for (int e = 0; e < static_cast<int>(m_.elements.size()); ++e) {
+    const auto& el = *m_.elements[static_cast<std::size_t>(e)].element;
+    if (s.size() == 0) {  // the linear model (initial guess)
+      N.emplace_back(el.linear_gain(), 0.0);
+      continue;
+    }
+    double sz = 1.0, szd = 1.0;
+    bool aux = false;
+    for (std::size_t i = 0; i < sig_.size(); ++i) {
+      if (sig_[i].element != e) continue;
+      if (sig_[i].of == Sigma::Of::input) sz = s(static_cast<int>(i));
+      if (sig_[i].of == Sigma::Of::rate) szd = s(static_cast<int>(i));
+      if (sig_[i].of == Sigma::Of::moment) aux = true;
+    }
+    if (aux) {
+      const double K = el.linear_gain();
+      N.push_back(K * cplx(0.0, w) / cplx(aux_rate(s, e), w));  // M = K jw Z / (jw + a)
+      continue;
+    }
+    const elements::GaussianDF g = el.ridf(0.0, sz, szd);
+    N.emplace_back(g.k, w * g.c);
+  }
+  return N;
+}
+
+void RandomResponse::transfer(const VectorXd& s, double w, VectorXcd& q, VectorXcd& z) const {
+  const cplx jw(0.0, w);
+  VectorXcd sh(m_.ni());
+  for (int k = 0; k < m_.ni(); ++k) sh(k) = in_.shape[static_cast<std::size_t>(k)] * std::exp(-jw * mats_.lag(k));
+  const std::vector<cplx> N = gains(s, w);
+  VectorXcd F = mats_.Bu.cast<cplx>() * sh + jw * (mats_.Bd.cast<cplx>() * sh);
+  std::vector<cplx> zu(N.size());
+  for (std::size_t e = 0; e < N.size(); ++e) {
+    zu[e] = mats_.g[e].cast<cplx>().dot(sh) + jw * mats_.gd[e].cast<cplx>().dot(sh);
+    F -= N[e] * zu[e] * mats_.b[e].cast<cplx>();
+  }
+  q = model::dynamic_matrix(mats_, w, N).partialPivLu().solve(F);
+  z.resize(static_cast<int>(N.size()));
+  for (std::size_t e = 0; e < N.size(); ++e)
+    z(static_cast<int>(e)) = mats_.c[e].cast<cplx>().dot(q) + jw * mats_.d[e].cast<cplx>().dot(q) + zu[e];
+}
+
+// what = 0: the unknown sigmas; what = 1: rms of q, q' and element inputs.
+VectorXd RandomResponse::integrate(const VectorXd& s, int what) const {
+  const int n = m_.n(), ne = static_cast<int>(m_.elements.size());
+  const int size = what == 0 ? static_cast<int>(sig_.size()) : 2 * n + ne;
+  double ws = 1.0;
+  if (!cuts_.empty()) ws = *std::max_element(cuts_.begin(), cuts_.end());
+  auto f = [&](double th) -> VectorXd {
+    const double c = std::cos(th), w = ws * std::tan(th), jac = ws / (c * c);
+    VectorXcd q, z;
+    transfer(s, w, q, z);
+    const double S = in_.spectrum(w, p_) * jac;
+    VectorXd out(size);
+    if (what == 0) {
+      const std::vector<cplx> N = hyst_ == Hysteresis::auxiliary ? gains(s, w) : std::vector<cplx>{};
+      for (std::size_t i = 0; i < sig_.size(); ++i) {
+        const cplx ze = z(sig_[i].element);
+        const double a2 = std::norm(ze);
+        out(static_cast<int>(i)) = S * (sig_[i].of == Sigma::Of::input  ? a2
+                                        : sig_[i].of == Sigma::Of::rate ? w * w * a2
+                                                                        : std::norm(N[static_cast<std::size_t>(sig_[i].element)] * ze));
+      }
+    } else {
+      for (int j = 0; j < n; ++j) out(j) = S * std::norm(q(j)), out(n + j) = S * w * w * std::norm(q(j));
+      for (int e = 0; e < ne; ++e) out(2 * n + e) = S * std::norm(z(e));
+    }
+    return out;
+  };
+  std::vector<double> cuts;
+  for (double w : cuts_) cuts.push_back(std::atan(w / ws));
+  numerics::QuadOptions o;
+  o.rel_tol = 1e-12;
+  o.abs_tol = 0.0;
+  o.max_intervals = 2000;
+  const VectorXd v = numerics::integrate_pieces<VectorXd>(f, 0.0, 0.5 * pi, cuts, o);
+  return v.cwiseMax(0.0).cwiseSqrt();
+}
+
+VectorXd RandomResponse::frequency(const VectorXd& s) const { return integrate(s, 0); }
+
+VectorXd RandomResponse::lyapunov(const VectorXd& s) const {
+  if (!delay_free())
+    throw Error("random response: the state-space (Lyapunov) solver needs delay-free inputs; "
+                "use the frequency-domain solver for axle delays");
+  const int n = m_.n(), ne = static_cast<int>(m_.elements.size());
+  const bool track = in_.kind == RandomInput::Kind::track;
+  const int ix = 2 * n, im = 2 * n + (track ? 1 : 0), N = im + static_cast<int>(aux_.size());
+  const VectorXd sh = Eigen::Map<const VectorXd>(in_.shape.data(), m_.ni());
+  MatrixXd A = MatrixXd::Zero(N, N), Fm = MatrixXd::Zero(n, N);
+  VectorXd G = VectorXd::Zero(N), Fg = VectorXd::Zero(n);
+  A.block(0, n, n, n).setIdentity();
+  Fm.leftCols(n) = -mats_.K;
+  Fm.middleCols(n, n) = -mats_.C;
+  const VectorXd bu = mats_.Bu * sh, bd = mats_.Bd * sh;
+  if (track) {
+    Fm.col(ix) += bu - in_.w0 * bd;
+    Fg += bd;
+    A(ix, ix) = -in_.w0;
+    G(ix) = 1.0;
+  } else {
+    if (nonzero(bd)) throw Error("random response: white-noise input cannot enter through its rate (Bd)");
+    Fg += bu;
+  }
+  int k_aux = 0;
+  std::vector<Eigen::RowVectorXd> zrow(static_cast<std::size_t>(ne)), zdrow(static_cast<std::size_t>(ne));
+  for (int e = 0; e < ne; ++e) {
+    const auto ue = static_cast<std::size_t>(e);
+    Eigen::RowVectorXd az = Eigen::RowVectorXd::Zero(N), azd = Eigen::RowVectorXd::Zero(N);
+    az.head(n) = mats_.c[ue].transpose();
+    az.segment(n, n) = mats_.d[ue].transpose();
+    const double gs = mats_.g[ue].dot(sh);
+    if (gs != 0.0) {
+      if (!track) throw Error("random response: an element input containing white noise has unbounded variance");
+      az(ix) = gs;
+    }
+    azd.segment(n, n) = mats_.c[ue].transpose();
+    zrow[ue] = az, zdrow[ue] = azd;
+    if (std::find(aux_.begin(), aux_.end(), e) != aux_.end()) {
+      const int r = im + k_aux++;
+      Fm.col(r) -= mats_.b[ue];
+      A.row(r) = m_.elements[ue].element->linear_gain() * azd;
+      A(r, r) -= aux_rate(s, e);
+      continue;
+    }
+    const auto& el = *m_.elements[ue].element;
+    double sz = 1.0, szd = 1.0;
+    for (std::size_t i = 0; i < sig_.size(); ++i) {
+      if (sig_[i].element != e) continue;
+      if (sig_[i].of == Sigma::Of::input) sz = s(static_cast<int>(i));
+      if (sig_[i].of == Sigma::Of::rate) szd = s(static_cast<int>(i));
+    }
+    const elements::GaussianDF gd = el.ridf(0.0, sz, szd);
+    Fm -= mats_.b[ue] * (gd.k * az + gd.c * azd);
+  }
+  Eigen::PartialPivLU<MatrixXd> lu(mats_.M);
+  A.block(n, 0, n, N) = lu.solve(Fm);
+  G.segment(n, n) = lu.solve(Fg);
+  const double Q = track ? pi * in_.K * p_ : in_.Q;
+  // A P + P A^T = -Q G G^T by Kronecker products (small systems).
+  const MatrixXd I = MatrixXd::Identity(N, N);
+  MatrixXd L(N * N, N * N);
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j) L.block(i * N, j * N, N, N) = A(i, j) * I + (i == j ? A : MatrixXd::Zero(N, N));
+  const MatrixXd R = -Q * G * G.transpose();
+  const VectorXd p = L.partialPivLu().solve(Eigen::Map<const VectorXd>(R.data(), N * N));
+  const MatrixXd P = Eigen::Map<const MatrixXd>(p.data(), N, N);
+  VectorXd out(static_cast<int>(sig_.size()));
+  k_aux = 0;
+  for (std::size_t i = 0; i < sig_.size(); ++i) {
+    const auto e = static_cast<std::size_t>(sig_[i].element);
+    double v = 0.0;
+    if (sig_[i].of == Sigma::Of::input) v = zrow[e] * P * zrow[e].transpose();
+    if (sig_[i].of == Sigma::Of::rate) v = zdrow[e] * P * zdrow[e].transpose();
+    if (sig_[i].of == Sigma::Of::moment) {
+      const int r = im + static_cast<int>(std::find(aux_.begin(), aux_.end(), sig_[i].element) - aux_.begin());
+      v = P(r, r);
+    }
+    out(static_cast<int>(i)) = std::sqrt(std::max(v, 0.0));
+  }
+  return out;
+}
+
+RandomResponse::Solution RandomResponse::solve(bool freq, bool substitution, double tol, int max_iter) const {
+  auto sigmas = [&](const VectorXd& s) -> VectorXd { return freq ? frequency(s) : lyapunov(s); };
+  Solution r;
+  // Start from the linear model (every element's linear_gain), by the frequency-domain integrals.
+  VectorXd x = frequency(VectorXd()).array().log().matrix();
+  for (int i = 0; i < x.size(); ++i)
+    if (!std::isfinite(x(i))) x(i) = 0.0;
+  auto F = [&](const VectorXd& xx) -> VectorXd {
+    const VectorXd sc = sigmas(xx.array().exp().matrix());
+    return sc.array().log().matrix() - xx;
+  };
+  VectorXd f = F(x);
+  for (r.iterations = 0; r.iterations < max_iter; ++r.iterations) {
+    r.residual = f.lpNorm<Eigen::Infinity>();
+    if (!f.allFinite()) {
+      r.why = "a standard deviation became zero or not finite";
+      break;
+    }
+    if (r.residual < tol) {
+      r.converged = true;
+      break;
+    }
+    if (substitution) {
+      x += f;  // the seed's scheme: assume what was computed
+      f = F(x);
+      continue;
+    }
+    const int k = static_cast<int>(x.size());
+    MatrixXd J(k, k);
+    for (int j = 0; j < k; ++j) {
+      VectorXd xp = x;
+      const double h = 1e-7 * std::max(1.0, std::fabs(x(j)));
+      xp(j) += h;
+      J.col(j) = (F(xp) - f) / h;
+    }
+    const VectorXd dx = -J.fullPivLu().solve(f);
+    double t = 1.0;
+    VectorXd xn = x + dx, fn = F(xn);
+    while (!(fn.allFinite() && fn.lpNorm<Eigen::Infinity>() < r.residual) && t > 1e-4) {
+      t *= 0.5;
+      xn = x + t * dx;
+      fn = F(xn);
+    }
+    x = xn, f = fn;
+  }
+  if (!r.converged && r.why.empty()) r.why = "no convergence in " + std::to_string(max_iter) + " iterations";
+  r.sigma = x.array().exp().matrix();
+  return r;
+}
+
+RandomResponse::Stats RandomResponse::statistics(const VectorXd& s) const {
+  const VectorXd v = integrate(s, 1);
+  const int n = m_.n(), ne = static_cast<int>(m_.elements.size());
+  return {v.head(n), v.segment(n, n), VectorXd(), v.tail(ne)};
+}
+
+MatrixXd RandomResponse::psd(const VectorXd& s, const std::vector<double>& w) const {
+  const int n = m_.n(), ne = static_cast<int>(m_.elements.size());
+  MatrixXd out(static_cast<int>(w.size()), 2 * n + ne);
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    VectorXcd q, z;
+    transfer(s, w[i], q, z);
+    const double S = in_.spectrum(w[i], p_), w4 = std::pow(w[i], 4);
+    for (int j = 0; j < n; ++j) out(static_cast<int>(i), j) = S * std::norm(q(j)), out(static_cast<int>(i), n + j) = S * w4 * std::norm(q(j));
+    for (int e = 0; e < ne; ++e) out(static_cast<int>(i), 2 * n + e) = S * std::norm(z(e));
+  }
+  return out;
+}
+
+}  // namespace dfcont::problems
