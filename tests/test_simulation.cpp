@@ -52,7 +52,7 @@ TEST(Simulation, CoulombEnergyPerCycleIs4F0A) {
                    "element.f.F0=2.5"});
   simulation::HybridOde ode(m);
   const double A = 0.7, w = 1.3, T = 2 * pi / w;
-  ode.set_input({w, A, {}});
+  ode.set_input({w, A, {}, nullptr});
   simulation::Integrator in(ode, 0.0, ode.initial_state(vec({0.0}), vec({0.0})));
   in.advance(0.25 * T);  // away from the turning point at t = 0
   const int N = 20000;
@@ -75,7 +75,7 @@ TEST(Simulation, JenkinsLoopIsTheExactPlayOperatorLoop) {
                    "element.j.kind=jenkins", "element.j.c=0", "element.j.b=0", "element.j.g=1",
                    "element.j.K=" + fmt(K), "element.j.psi0=" + fmt(psi0)});
   simulation::HybridOde ode(m);
-  ode.set_input({w, A, {}});
+  ode.set_input({w, A, {}, nullptr});
   simulation::Integrator in(ode, 0.0, ode.initial_state(vec({0.0}), vec({0.0})));
   elements::Jenkins exact("j", K, psi0, 2.0);
   double s = A;  // the slider starts centred on z(0) = A
@@ -108,7 +108,7 @@ TEST(Simulation, StuckMassBreaksAwayWhenTheForceReachesF0) {
                    "matrix.lag=" + fmt(pi / (2 * w)), "element.f.kind=coulomb", "element.f.c=1", "element.f.b=1",
                    "element.f.F0=" + fmt(F0)});
   simulation::HybridOde ode(m);
-  ode.set_input({w, A, {}});
+  ode.set_input({w, A, {}, nullptr});
   simulation::Integrator in(ode, 0.0, ode.initial_state(vec({0.0}), vec({0.0})));
   in.advance(0.9 * t0);
   EXPECT_EQ(in.y()[0], 0.0);

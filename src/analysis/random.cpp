@@ -62,9 +62,11 @@ RandomResult random_response(const model::Model& m, const RandomOptions& o) {
   RandomResult r;
   const problems::RandomResponse rr(m, o.input, o.hysteresis);
   r.unknowns = rr.unknowns();
-  r.frequency = rr.solve(true, o.substitution);
+  // Substitution contracts slowly (factor ~0.9 for the Duffing case): give it room.
+  const int max_iter = o.substitution ? 2000 : 100;
+  r.frequency = rr.solve(true, o.substitution, 1e-12, max_iter);
   if (rr.delay_free()) {
-    r.lyapunov = rr.solve(false, o.substitution);
+    r.lyapunov = rr.solve(false, o.substitution, 1e-12, max_iter);
     r.lyapunov_run = true;
   } else {
     r.lyapunov.why = "not run: the inputs have time delays (the state-space form has none)";

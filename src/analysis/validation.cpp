@@ -207,7 +207,7 @@ std::vector<std::pair<double, double>> stepped_sweep(const model::Model& m, cons
   for (int i = 0; i < N; ++i) {
     const double w = up ? fo.w_min + (fo.w_max - fo.w_min) * i / (N - 1) : fo.w_max - (fo.w_max - fo.w_min) * i / (N - 1);
     simulation::HybridOde ode(m, s.ode);
-    ode.set_input({w, AR, fo.shape});
+    ode.set_input({w, AR, fo.shape, nullptr});
     if (state.empty()) {
       const model::VectorXcd X = fr.linear_response(w, AR);
       state = ode.initial_state(X.real(), (model::cplx(0.0, w) * X).real());
@@ -264,7 +264,7 @@ Validation validate_forced(const model::Model& m, const ForcedOptions& fo, const
   for (std::size_t k = 0; k < idx.size(); ++k) {
     const ForcedPoint& pt = df.points[idx[k]];
     const auto t0 = std::chrono::steady_clock::now();
-    const SimRun run = simulate_from(m, m.parameter_value(), pt.X, pt.w, true, {pt.w, pt.AR, fo.shape}, s,
+    const SimRun run = simulate_from(m, m.parameter_value(), pt.X, pt.w, true, {pt.w, pt.AR, fo.shape, nullptr}, s,
                                      fo.output_dof);
     ValidationPoint vp;
     vp.p = pt.w;
@@ -289,6 +289,66 @@ Validation validate_forced(const model::Model& m, const ForcedOptions& fo, const
     for (double j : jumps(sw)) v.sim_jumps.push_back(j);
   aggregate(v);
   return v;
+}
+
+MonteCarlo monte_carlo(const model::Model& m, const RandomOptions& o, const RandomResult& sl, const SimSettings& s,
+                       int samples, double duration, double step, std::uint64_t seed) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (samples < 2) throw Error("Monte Carlo: needs at least 2 sample paths (for a confidence interval)");
+  MonteCarlo mc;
+  mc.samples = samples, mc.duration = duration, mc.step = step, mc.seed = seed;
+  const int n = m.n(), ne = static_cast<int>(m.elements.size()), nq = n + ne;
+  const bool track = o.input.kind == problems::RandomInput::Kind::track;
+  const double Q = track ? M_PI * o.input.K * m.parameter_value() : o.input.Q;
+  const double transient = 0.1 * duration, dt_out = 5.0 * step;
+  double lag = 0.0;
+  const model::Matrices mats = m.at(m.parameter_value());
+  if (mats.lag.size()) lag = mats.lag.maxCoeff();
+  Eigen::MatrixXd ms(samples, nq);  // mean square of each quantity on each path
+  for (int k = 0; k < samples; ++k) {
+    const std::uint64_t sd = seed + static_cast<std::uint64_t>(k);
+    const double len = duration + transient + lag + 1.0;
+    auto sig = std::make_shared<const simulation::SampledSignal>(
+        track ? simulation::ou_process(Q, o.input.w0, step, len, sd) : simulation::white_noise(Q, step, len, sd));
+    simulation::HybridOde ode(m, s.ode);
+    ode.set_input({0.0, 0.0, o.input.shape, sig});
+    // The path's slope jumps at every knot: integrate knot to knot (no error-control fight with
+    // the kinks); tolerances no tighter than the noise model deserves.
+    simulation::IntegratorOptions io = s.integrator;
+    io.rtol = std::max(io.rtol, 1e-7);
+    io.atol = std::max(io.atol, 1e-10);
+    simulation::Integrator in(ode, 0.0, ode.initial_state(Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n)), io);
+    const long knots_transient = std::lround((lag + transient) / step), every = std::lround(dt_out / step);
+    const long knots = knots_transient + std::lround(duration / step);
+    for (long i = 1; i <= knots_transient; ++i) in.advance(static_cast<double>(i) * step, true);
+    Eigen::VectorXd acc = Eigen::VectorXd::Zero(nq);
+    long count = 0;
+    for (long i = knots_transient + 1; i <= knots; ++i) {
+      in.advance(static_cast<double>(i) * step, true);
+      if ((i - knots_transient) % every != 0) continue;
+      ++count;
+      for (int j = 0; j < n; ++j) acc(j) += in.y()[static_cast<std::size_t>(j)] * in.y()[static_cast<std::size_t>(j)];
+      for (int e = 0; e < ne; ++e) {
+        const double z = ode.element_input(e, in.t(), in.y().data());
+        acc(n + e) += z * z;
+      }
+    }
+    ms.row(k) = acc.transpose() / static_cast<double>(count);
+    if (!s.quiet) std::cerr << "monte carlo: path " << k + 1 << "/" << samples << " (seed " << sd << ")\n";
+  }
+  for (int i = 0; i < nq; ++i) {
+    const double mean = ms.col(i).mean();
+    const double var = (ms.col(i).array() - mean).square().sum() / (samples - 1);
+    const double rms = std::sqrt(mean), se = std::sqrt(var / samples);
+    MonteCarloRow row;
+    row.label = i < n ? m.dofs()[static_cast<std::size_t>(i)] : "input of " + m.elements[static_cast<std::size_t>(i - n)].element->name();
+    row.linearized = i < n ? sl.stats.rms_q(i) : sl.stats.rms_input(i - n);
+    row.simulated = rms;
+    row.ci95 = 1.96 * se / (2.0 * std::max(rms, 1e-300));  // d rms = d(ms) / (2 rms)
+    mc.rows.push_back(row);
+  }
+  mc.cpu_ms = ms_since(t0);
+  return mc;
 }
 
 }  // namespace dfcont::analysis

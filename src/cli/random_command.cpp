@@ -97,7 +97,7 @@ int run_random(const std::vector<std::string>& args) {
   io::write_atomic(out_dir + "/psd.svg", plot.str());
   io::write_atomic(out_dir + "/summary.json", summary(m, *c.random, r).dump());
   std::cout << "wrote " << out_dir << "/summary.json, psd.csv and psd.svg (" << r.frequency.iterations
-            << " Newton iterations)\n";
+            << (c.random->substitution ? " substitution" : " Newton") << " iterations)\n";
   return 0;
 }
 

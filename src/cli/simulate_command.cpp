@@ -73,7 +73,7 @@ int run_simulate(const std::vector<std::string>& args) {
     q(c.hunting->ref_dof) = c.hunting->A_start.front();
   }
   simulation::HybridOde ode(m, c.sim.ode);
-  if (frequency != 0.0) ode.set_input({frequency, amplitude, c.forced ? c.forced->shape : std::vector<double>{}});
+  if (frequency != 0.0) ode.set_input({frequency, amplitude, c.forced ? c.forced->shape : std::vector<double>{}, nullptr});
   simulation::Integrator in(ode, 0.0, ode.initial_state(q, v), c.sim.integrator);
   std::vector<std::string> head = {"t"};
   for (const auto& d : m.dofs()) head.push_back(d);

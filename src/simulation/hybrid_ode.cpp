@@ -58,6 +58,13 @@ void HybridOde::evaluate(double t, const double* y) {
   const int ni = m_.ni();
   u_.resize(ni), ud_.resize(ni), udd_.resize(ni);
   for (int k = 0; k < ni; ++k) {
+    if (in_.signal) {
+      const double sk = in_.shape[static_cast<std::size_t>(k)], tk = t - mats_.lag(k);
+      u_(k) = sk * in_.signal->value(tk);
+      ud_(k) = sk * in_.signal->rate(tk);
+      udd_(k) = 0.0;  // piecewise-linear path
+      continue;
+    }
     const double ph = in_.w * (t - mats_.lag(k)), a = in_.AR * in_.shape[static_cast<std::size_t>(k)];
     u_(k) = a * std::cos(ph);
     ud_(k) = -a * in_.w * std::sin(ph);

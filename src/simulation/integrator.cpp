@@ -81,7 +81,8 @@ Integrator::Integrator(HybridOde& ode, double t0, std::vector<double> y0, const 
 
 Integrator::~Integrator() = default;
 
-void Integrator::advance(double t_out) {
+void Integrator::advance(double t_out, bool stop_exactly) {
+  if (stop_exactly && CVodeSetStopTime(impl_->mem, t_out) < 0) throw Error("CVODE: CVodeSetStopTime failed");
   std::vector<int> found(static_cast<std::size_t>(std::max(ode_.nroots(), 1)));
   int cascade = 0;  // events without progress in time: a Zeno cascade would never end
   double last_event = t_ - 1.0;
@@ -110,6 +111,7 @@ void Integrator::advance(double t_out) {
                     " without progress (stick-slip chattering); try a smaller rtol or the regularised mode");
       continue;
     }
+    if (flag == CV_TSTOP_RETURN) break;
     if (flag < 0)
       throw Error("CVODE failed at t = " + fmt(t_) + " (flag " + std::to_string(flag) + ": " +
                   CVodeGetReturnFlagName(flag) + ")");

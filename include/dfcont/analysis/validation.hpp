@@ -4,6 +4,7 @@
 // state and stability (Floquet) compared with the DF amplitude, frequency and verdict; for
 // hunting also the speed ramp-down (simulated nonlinear critical speed, several ramp rates),
 // for forced response stepped frequency sweeps up and down (simulated jumps). No I/O here.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,22 @@ Validation validate_hunting(const model::Model& m, const HuntingOptions& ho, con
                             const SimSettings& s, int n);
 Validation validate_forced(const model::Model& m, const ForcedOptions& fo, const ForcedResult& df,
                            const SimSettings& s, int n);
+
+// Monte Carlo of a random case: sample paths of the input (seeded), CVODE runs of the exact
+// equations, time-averaged mean squares per path, ensemble mean with a 95 % confidence interval,
+// against the statistical linearization of the same model.
+struct MonteCarloRow {
+  std::string label;
+  double linearized = 0.0, simulated = 0.0, ci95 = 0.0;  // rms values; ci95: half-width on the rms
+};
+struct MonteCarlo {
+  std::vector<MonteCarloRow> rows;
+  int samples = 0;
+  double duration = 0.0, step = 0.0, cpu_ms = 0.0;
+  std::uint64_t seed = 0;
+};
+MonteCarlo monte_carlo(const model::Model& m, const RandomOptions& o, const RandomResult& sl, const SimSettings& s,
+                       int samples, double duration, double step, std::uint64_t seed);
 
 // One simulation from a DF state q = Re X, q' = Re(jw X) at parameter p (input per `input`).
 struct SimRun {

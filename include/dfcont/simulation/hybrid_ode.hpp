@@ -9,10 +9,12 @@
 // kinks of position laws (deadband contact/release, stops) are located as roots. A regularised
 // mode (F0 tanh(z'/eps)) exists for comparison.
 #include <Eigen/Dense>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "dfcont/model/model.hpp"
+#include "dfcont/simulation/random_signal.hpp"
 
 namespace dfcont::simulation {
 
@@ -24,10 +26,12 @@ struct OdeOptions {
   double eps = 1e-4;         // regularisation width (input-rate units)
 };
 
-// u_k(t) = AR shape_k cos(w (t - lag_k)): the DF input A_R shape e^{-jw lag} as a time signal.
+// u_k(t) = AR shape_k cos(w (t - lag_k)): the DF input A_R shape e^{-jw lag} as a time signal;
+// or, with `signal`, u_k(t) = shape_k xi(t - lag_k) for a sampled random path xi.
 struct Input {
   double w = 0.0, AR = 0.0;
   std::vector<double> shape;  // per model input (empty: all 1)
+  std::shared_ptr<const SampledSignal> signal;
 };
 
 class HybridOde {

@@ -22,7 +22,8 @@ class Integrator {
   Integrator(const Integrator&) = delete;
   Integrator& operator=(const Integrator&) = delete;
   // Advances to t_out through any number of switching events; throws dfcont::Error if CVODE fails.
-  void advance(double t_out);
+  // With stop_exactly, CVODE does not step past t_out (a known kink of an input path there).
+  void advance(double t_out, bool stop_exactly = false);
   double t() const { return t_; }
   const std::vector<double>& y() const { return y_; }
   long events() const { return events_; }

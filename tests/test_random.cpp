@@ -1,0 +1,108 @@
+// Statistical linearization (issue 6): closed forms of the seed's Duffing example, the two
+// solvers against each other, delays, and the exact Fokker-Planck variance by quadrature.
+#include <cmath>
+#include <numbers>
+
+#include "dfcont/analysis/case.hpp"
+#include "dfcont/models/builtin_models.hpp"
+#include "dfcont/numerics/quadrature.hpp"
+#include "test_util.hpp"
+
+using namespace dfcont;
+using std::numbers::pi;
+
+namespace {
+analysis::Case load(const std::string& name, std::vector<std::string> sets = {}) {
+  return analysis::load_case(std::string(DFCONT_SOURCE_DIR) + "/cases/" + name, sets);
+}
+// Exact stationary variance of x'' + 2 xi x' + x + mu x^3 = w (intensity q): the Fokker-Planck
+// density is proportional to exp(-(4 xi / q)(x^2/2 + mu x^4/4)) in x.
+double exact_variance(double mu, double q_over_4xi) {
+  auto p = [&](double x) { return std::exp(-(x * x / 2 + mu * x * x * x * x / 4) / q_over_4xi); };
+  const double L = 60.0;
+  const double z = numerics::integrate<double>(p, -L, L);
+  const double m2 = numerics::integrate<double>([&](double x) { return x * x * p(x); }, -L, L);
+  return m2 / z;
+}
+}  // namespace
+
+TEST(Random, DuffingLinearizationClosedForm) {
+  // Seed 3-76: sigma^2 = (-1 + sqrt(1 + 3 mu q / xi)) / (6 mu) = 10.6936641452 for mu = 0.1,
+  // xi = 0.05, q = 9; the velocity variance is q/(4 xi) exactly (3-82).
+  auto c = load("random_duffing.ini");
+  const auto r = analysis::random_response(c.model, *c.random);
+  const double s2 = (-1 + std::sqrt(1 + 3 * 0.1 * 9 / 0.05)) / (6 * 0.1);
+  ASSERT_TRUE(r.frequency.converged && r.lyapunov.converged);
+  EXPECT_TRUE(test::near_rel(r.frequency.sigma(0) * r.frequency.sigma(0), s2, 1e-10));
+  EXPECT_TRUE(test::near_rel(r.lyapunov.sigma(0) * r.lyapunov.sigma(0), s2, 1e-10));
+  EXPECT_NEAR(s2, 10.6936641452, 1e-9);
+  EXPECT_TRUE(test::near_rel(r.stats.rms_qdot(0) * r.stats.rms_qdot(0), 45.0, 1e-10));
+  // The seed's substitution reaches the same fixed point, in more iterations.
+  c.random->substitution = true;
+  const auto s = analysis::random_response(c.model, *c.random);
+  ASSERT_TRUE(s.frequency.converged);
+  EXPECT_TRUE(test::near_rel(s.frequency.sigma(0), r.frequency.sigma(0), 1e-10));
+  EXPECT_GT(s.frequency.iterations, r.frequency.iterations);
+}
+
+TEST(Random, ExactFokkerPlanckVariance) {
+  // Issue 6: 11.9557322 for mu = 0.1, q/(4 xi) = 45 (the seed's "about 10 percent" above 10.69).
+  EXPECT_NEAR(exact_variance(0.1, 45.0), 11.9557321888, 1e-8);
+  EXPECT_NEAR(exact_variance(0.0, 45.0), 45.0, 1e-9);  // linear check
+}
+
+TEST(Random, LyapunovAndFrequencyDomainAgreeOnTheWheelset) {
+  // Delay-free wheelset (flange, Coulomb, yaw slider) on class 4, 5 and 6 track, both treatments
+  // of the slider: the two solvers give the same sigmas to 1e-6.
+  for (const char* cls : {"4", "5", "6"})
+    for (const char* h : {"auxiliary", "narrowband"}) {
+      auto c = load("wheelset_random.ini", {std::string("class=") + cls, std::string("hysteresis=") + h});
+      const auto r = analysis::random_response(c.model, *c.random);
+      ASSERT_TRUE(r.frequency.converged && r.lyapunov.converged) << cls << h;
+      for (int i = 0; i < r.frequency.sigma.size(); ++i)
+        EXPECT_TRUE(test::near_rel(r.frequency.sigma(i), r.lyapunov.sigma(i), 1e-6))
+            << "class " << cls << " " << h << " " << r.unknowns[static_cast<std::size_t>(i)].label;
+    }
+}
+
+TEST(Random, DelaysKeepVariancesAndNeedTheFrequencyDomain) {
+  // Two identical oscillators, the second driven by the same white noise delayed by 2 s: each has
+  // the linear variance Q/(2 c k) (m = 1); a delay does not change a stationary variance.
+  io::CaseConfig cfg("", {"model.type=matrix", "model.V=1", "matrix.dofs=a, b", "matrix.M=1, 0; 0, 1",
+                          "matrix.C=0.4, 0; 0, 0.4", "matrix.K=2, 0; 0, 2", "matrix.inputs=u1, u2",
+                          "matrix.B=1, 0; 0, 1", "matrix.lag=0, 2", "element.s.kind=cubic", "element.s.c=1, 0",
+                          "element.s.b=1, 0", "element.s.beta=0", "random.input=white", "random.Q=3"});
+  auto m = models::build_model(cfg);
+  auto o = analysis::RandomOptions::read(cfg, m);
+  cfg.finish();
+  const auto r = analysis::random_response(m, o);
+  EXPECT_FALSE(r.lyapunov_run);
+  EXPECT_TRUE(test::near_rel(r.stats.rms_q(0) * r.stats.rms_q(0), 3.0 / (2 * 0.4 * 2), 1e-9));
+  EXPECT_TRUE(test::near_rel(r.stats.rms_q(1), r.stats.rms_q(0), 1e-9));
+}
+
+TEST(Random, BadInput) {
+  EXPECT_TRUE(test::throws_with([] { load("wheelset_random.ini", {"w0=0"}); }, {"random.w0", "stationary"}));
+  EXPECT_TRUE(test::throws_with([] { load("wheelset_random.ini", {"class=7"}); }, {"class 7"}));
+  EXPECT_TRUE(test::throws_with([] { load("random_duffing.ini", {"input=pink"}); }, {"random.input", "pink"}));
+}
+
+#include "dfcont/analysis/validation.hpp"
+
+TEST(Random, MonteCarloDuffingMatchesFokkerPlanck) {
+  // CVODE Monte Carlo of the exact Duffing equation against the exact stationary variance
+  // 11.9557 (Fokker-Planck; it depends on q/(4 xi) and mu only). To keep the run short the damping
+  // is raised to xi = 1 with q = 180 (q/(4 xi) = 45 as in the case): shorter correlation time,
+  // same exact variance. 64 paths x 2000 s, seed 20261212, noise knots every 0.1 s (its spectrum
+  // is flat to 0.4 % at the 2 rad/s response, the variance bias is smaller still). Tolerance 2 %: at least the 95 % confidence
+  // half-width of the estimate (asserted), and the linearization (10.69, 10.6 % low) is excluded.
+  auto c = load("random_duffing.ini", {"matrix.C=2", "random.Q=180", "simulate.method=adams", "simulate.rtol=1e-6"});
+  c.sim.quiet = true;
+  const auto sl = analysis::random_response(c.model, *c.random);
+  const auto mc = analysis::monte_carlo(c.model, *c.random, sl, c.sim, 64, 2000.0, 0.1, 20261212);
+  const auto& x = mc.rows.front();
+  const double var = x.simulated * x.simulated, ci_var = 2.0 * x.ci95;  // relative, on the variance
+  EXPECT_LT(ci_var, 0.02);
+  EXPECT_TRUE(test::near_rel(var, 11.9557321888, 0.02)) << var << " +- " << ci_var * var;
+  EXPECT_GT(var, 1.05 * sl.frequency.sigma(0) * sl.frequency.sigma(0));
+}
