@@ -178,3 +178,23 @@ TEST(Cli, SimulateAndValidateWriteTheirFiles) {
   EXPECT_NE(err.find("[forced]"), std::string::npos) << err;
   fs::remove_all(out);
 }
+
+TEST(Cli, RandomWritesSummaryAndPsd) {
+  // Seed 3-76 value 10.6936641 for sigma^2 is asserted in test_random; here the files and keys.
+  const fs::path out = fs::temp_directory_path() / ("dfcont_random_cli_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string c = std::string(DFCONT_SOURCE_DIR) + "/cases/random_duffing.ini";
+  ASSERT_EQ(run("random " + c + " --quiet --out " + out.string()), 0);
+  std::ifstream js(out / "summary.json");
+  std::stringstream ss;
+  ss << js.rdbuf();
+  for (const char* k : {"\"rms\"", "\"iterations\"", "\"converged\"", "\"units\"", "\"lyapunov\"", "\"frequency_domain\""})
+    EXPECT_NE(ss.str().find(k), std::string::npos) << k;
+  const auto t = dfcont::io::read_table((out / "psd.csv").string());
+  EXPECT_EQ(t.column("omega").size(), 400u);
+  EXPECT_GT(fs::file_size(out / "psd.svg"), 2000u);
+  std::string err;
+  EXPECT_EQ(run("random " + std::string(DFCONT_SOURCE_DIR) + "/cases/wheelset_deadband.ini", &err), 2);
+  EXPECT_NE(err.find("[random]"), std::string::npos) << err;
+  fs::remove_all(out);
+}

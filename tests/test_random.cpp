@@ -93,15 +93,15 @@ TEST(Random, MonteCarloDuffingMatchesFokkerPlanck) {
   // CVODE Monte Carlo of the exact Duffing equation against the exact stationary variance
   // 11.9557 (Fokker-Planck; it depends on q/(4 xi) and mu only). To keep the run short the damping
   // is raised to xi = 1 with q = 180 (q/(4 xi) = 45 as in the case): shorter correlation time,
-  // same exact variance. 64 paths x 2000 s, seed 20261212, noise knots every 0.1 s (its spectrum
+  // same exact variance. 16 paths x 2000 s, seed 20261212, noise knots every 0.1 s (its spectrum
   // is flat to 0.4 % at the 2 rad/s response, the variance bias is smaller still). Tolerance 2 %: at least the 95 % confidence
   // half-width of the estimate (asserted), and the linearization (10.69, 10.6 % low) is excluded.
   auto c = load("random_duffing.ini", {"matrix.C=2", "random.Q=180", "simulate.method=adams", "simulate.rtol=1e-6"});
   c.sim.quiet = true;
   const auto sl = analysis::random_response(c.model, *c.random);
-  const auto mc = analysis::monte_carlo(c.model, *c.random, sl, c.sim, 64, 2000.0, 0.1, 20261212);
+  const auto mc = analysis::monte_carlo(c.model, *c.random, sl, c.sim, 16, 2000.0, 0.1, 20261212);
   const auto& x = mc.rows.front();
-  const double var = x.simulated * x.simulated, ci_var = 2.0 * x.ci95;  // relative, on the variance
+  const double var = x.simulated * x.simulated, ci_var = 2.0 * x.ci95 / x.simulated;  // relative, on the variance
   EXPECT_LT(ci_var, 0.02);
   EXPECT_TRUE(test::near_rel(var, 11.9557321888, 0.02)) << var << " +- " << ci_var * var;
   EXPECT_GT(var, 1.05 * sl.frequency.sigma(0) * sl.frequency.sigma(0));

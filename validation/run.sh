@@ -24,6 +24,7 @@ for case in "$root"/cases/*.ini; do
   stem="$(basename "$case" .ini)"
   if grep -q '^\[hunting\]' "$case"; then analysis=hunting
   elif grep -q '^\[forced\]' "$case"; then analysis=forced
+  elif grep -q '^\[random\]' "$case"; then analysis=random
   else continue; fi
   echo "validation: $stem ($analysis)" >&2
   start=$(date +%s)

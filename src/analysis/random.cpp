@@ -44,6 +44,10 @@ RandomOptions RandomOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   o.psd_w_max = cfg.num(k + "psd_w_max", o.psd_w_max);
   o.psd_points = cfg.integer(k + "psd_points", o.psd_points);
   o.input_units = cfg.text(k + "input_units", o.input_units);
+  o.mc_samples = cfg.integer(k + "mc_samples", o.mc_samples);
+  o.mc_duration = cfg.num(k + "mc_duration", o.mc_duration);
+  o.mc_step = cfg.num(k + "mc_step", o.mc_step);
+  o.mc_seed = cfg.integer(k + "mc_seed", static_cast<int>(o.mc_seed));
   auto need = [&](bool ok, const std::string& key, double v, const char* what) {
     if (!ok) throw Error(cfg.where() + ": key 'random." + key + "' = " + fmt(v) + " " + what);
   };
@@ -55,6 +59,10 @@ RandomOptions RandomOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   need(static_cast<int>(o.input.shape.size()) == m.ni(), "shape", double(o.input.shape.size()), "entries: one per input");
   need(o.psd_w_min > 0 && o.psd_w_max > o.psd_w_min, "psd_w_max", o.psd_w_max, "must exceed psd_w_min > 0");
   need(o.psd_points >= 2, "psd_points", o.psd_points, "must be >= 2");
+  need(o.mc_samples >= 2, "mc_samples", o.mc_samples, "must be >= 2");
+  need(o.mc_duration > 0, "mc_duration", o.mc_duration, "must be > 0");
+  need(o.mc_step > 0 && o.mc_step < o.mc_duration, "mc_step", o.mc_step, "must be in (0, mc_duration)");
+  need(o.mc_seed >= 0, "mc_seed", double(o.mc_seed), "must be >= 0");
   return o;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <limits>
 
@@ -334,6 +335,7 @@ MonteCarlo monte_carlo(const model::Model& m, const RandomOptions& o, const Rand
       }
     }
     ms.row(k) = acc.transpose() / static_cast<double>(count);
+    if (std::getenv("DFCONT_MC_TRACE")) std::cerr << "path " << k << " mean squares " << ms.row(k) << "\n";
     if (!s.quiet) std::cerr << "monte carlo: path " << k + 1 << "/" << samples << " (seed " << sd << ")\n";
   }
   for (int i = 0; i < nq; ++i) {
@@ -344,7 +346,7 @@ MonteCarlo monte_carlo(const model::Model& m, const RandomOptions& o, const Rand
     row.label = i < n ? m.dofs()[static_cast<std::size_t>(i)] : "input of " + m.elements[static_cast<std::size_t>(i - n)].element->name();
     row.linearized = i < n ? sl.stats.rms_q(i) : sl.stats.rms_input(i - n);
     row.simulated = rms;
-    row.ci95 = 1.96 * se / (2.0 * std::max(rms, 1e-300));  // d rms = d(ms) / (2 rms)
+    row.ci95 = 1.96 * se / (2.0 * std::max(rms, 1e-300));  // on the rms: d rms = d(ms) / (2 rms)
     mc.rows.push_back(row);
   }
   mc.cpu_ms = ms_since(t0);

@@ -167,13 +167,56 @@ std::string report_md(const std::string& case_path, const model::Model& m, const
 
 }  // namespace
 
+namespace {
+
+// The random case: statistical linearization against Monte Carlo.
+int validate_random(const std::string& case_path, analysis::Case& c, const std::string& out_dir) {
+  const auto sl = analysis::random_response(c.model, *c.random);
+  const auto& o = *c.random;
+  const auto mc = analysis::monte_carlo(c.model, o, sl, c.sim, o.mc_samples, o.mc_duration, o.mc_step,
+                                        static_cast<std::uint64_t>(o.mc_seed));
+  io::Csv csv({"quantity", "linearized_rms", "monte_carlo_rms", "ci95", "error"},
+              {"dfcont validate --analysis random: model " + c.model.name() + "; units: " + c.model.units(),
+               "quantity index: DOFs then element inputs (see summary.json for names)"});
+  io::Json rows = io::Json::array();
+  const std::string stem = default_out_dir(case_path).substr(4);
+  std::string md = "## " + stem + " (random, model " + c.model.name() + ")\n\n| quantity | linearized rms | Monte Carlo rms | 95 % CI | error |\n|---|---|---|---|---|\n";
+  for (std::size_t i = 0; i < mc.rows.size(); ++i) {
+    const auto& r = mc.rows[i];
+    const double err = r.linearized / r.simulated - 1.0;
+    csv.row({double(i), r.linearized, r.simulated, r.ci95, err});
+    rows.push(io::Json::object().set("quantity", r.label).set("linearized_rms", r.linearized).set(
+        "monte_carlo_rms", r.simulated).set("ci95", r.ci95).set("relative_error", err));
+    md += "| " + r.label + " | " + g(r.linearized) + " | " + g(r.simulated) + " | +-" + g(r.ci95) +
+          " | " + pct(err) + " |\n";
+  }
+  md += "\n" + std::to_string(mc.samples) + " sample paths of " + g(mc.duration) + " s (noise knots every " +
+        g(mc.step) + " s, seeds from " + std::to_string(mc.seed) + "), CVODE on the exact equations; the "
+        "linearized values are the frequency-domain fixed point. Where they differ by more than the interval, "
+        "the Gaussian assumption of the linearization is what is off (the response of a hardening or "
+        "stick-slip element is not Gaussian).\n\n";
+  io::Json j = io::Json::object();
+  j.set("model", c.model.name()).set("analysis", "random").set("units", c.model.units());
+  j.set("samples", mc.samples).set("duration", mc.duration).set("step", mc.step).set("seed", double(mc.seed));
+  j.set("rows", rows);
+  io::ensure_dir(out_dir);
+  io::write_atomic(out_dir + "/validation.csv", csv.str());
+  io::write_atomic(out_dir + "/summary.json", j.dump());
+  io::write_atomic(out_dir + "/report.md", md);
+  std::cout << "wrote " << out_dir << "/validation.csv, summary.json and report.md (" << mc.rows.size()
+            << " quantities, " << mc.samples << " Monte Carlo paths)\n";
+  return 0;
+}
+
+}  // namespace
+
 int run_validate(const std::vector<std::string>& args) {
   po::options_description opts("dfcont validate CASE [options]");
   std::vector<std::string> sets;
   std::string case_path, out_dir, which;
   int points = 10;
   opts.add_options()("help", "this text")("set", po::value(&sets)->composing(), "override a case key")(
-      "analysis", po::value(&which), "hunting | forced (default: the case's section)")(
+      "analysis", po::value(&which), "hunting | forced | random (default: the case's section)")(
       "points", po::value(&points)->default_value(10), "DF points to simulate, spread along the branch")(
       "out", po::value(&out_dir), "output directory (default out/CASE)")("quiet", "no progress on stderr");
   const po::variables_map vm = parse_args(args, opts, "case", case_path);
@@ -185,12 +228,16 @@ int run_validate(const std::vector<std::string>& args) {
   if (case_path.empty()) throw Error("no CASE file given (see dfcont validate --help)");
   if (points < 1) throw Error("--points = " + std::to_string(points) + " must be >= 1");
   analysis::Case c = analysis::load_case(case_path, sets);
-  if (which.empty()) which = c.hunting ? "hunting" : "forced";
-  if (which != "hunting" && which != "forced") throw Error("--analysis '" + which + "' must be hunting or forced");
+  if (which.empty()) which = c.hunting ? "hunting" : c.forced ? "forced" : "random";
+  if (which != "hunting" && which != "forced" && which != "random")
+    throw Error("--analysis '" + which + "' must be hunting, forced or random");
+  if (which == "random" && !c.random) throw Error(case_path + ": --analysis random needs a [random] section");
   if (which == "hunting" && !c.hunting) throw Error(case_path + ": --analysis hunting needs a [hunting] section");
   if (which == "forced" && !c.forced) throw Error(case_path + ": --analysis forced needs a [forced] section");
   const bool quiet = vm.count("quiet") > 0;
   c.sim.quiet = quiet;
+  if (out_dir.empty()) out_dir = default_out_dir(case_path);
+  if (which == "random") return validate_random(case_path, c, out_dir);
   analysis::Validation v;
   std::vector<io::CurvePoint> branch;
   if (which == "hunting") {
@@ -204,7 +251,6 @@ int run_validate(const std::vector<std::string>& args) {
     for (const auto& p : df.points) branch.push_back({p.branch, p.w, p.amplitude, p.stability.stable});
     v = analysis::validate_forced(c.model, *c.forced, df, c.sim, points);
   }
-  if (out_dir.empty()) out_dir = default_out_dir(case_path);
   io::ensure_dir(out_dir);
   write_csv(out_dir + "/validation.csv", c.model, which == "hunting" ? c.model.parameter() : "frequency", v);
   io::write_atomic(out_dir + "/summary.json", summary(c.model, which, v).dump());

@@ -17,9 +17,13 @@ struct RandomOptions {
   double psd_w_min = 0.1, psd_w_max = 100.0;
   int psd_points = 400;
   std::string input_units = "input units";
+  // Monte Carlo (validate --analysis random): paths, seconds per path, noise knot spacing, seed.
+  int mc_samples = 8;
+  double mc_duration = 500.0, mc_step = 0.02;
+  long mc_seed = 1;
   // [random] keys: input (white | track), Q, class (4 | 5 | 6) or K, w0, shape, hysteresis
   // (narrowband | auxiliary), solver (newton | substitution), psd_w_min, psd_w_max, psd_points,
-  // input_units.
+  // input_units, mc_samples, mc_duration, mc_step, mc_seed.
   static RandomOptions read(io::CaseConfig& cfg, const model::Model& m);
 };
 

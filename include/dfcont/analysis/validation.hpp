@@ -64,7 +64,7 @@ Validation validate_forced(const model::Model& m, const ForcedOptions& fo, const
 // against the statistical linearization of the same model.
 struct MonteCarloRow {
   std::string label;
-  double linearized = 0.0, simulated = 0.0, ci95 = 0.0;  // rms values; ci95: half-width on the rms
+  double linearized = 0.0, simulated = 0.0, ci95 = 0.0;  // rms values; ci95: absolute half-width on the rms
 };
 struct MonteCarlo {
   std::vector<MonteCarloRow> rows;
