@@ -158,6 +158,11 @@ std::string report_md(const std::string& case_path, const model::Model& m, const
   if (std::isfinite(v.max_frequency_error) && v.max_frequency_error > 0.05)
     s += "Note: the DF frequency is off by up to " + pct(v.max_frequency_error) +
          ": the higher harmonics that the DF neglects shift the period of a strongly nonlinear cycle.\n\n";
+  if (hunt && std::isfinite(v.sim_critical) && std::fabs(v.sim_critical / v.df_critical - 1.0) > 0.05)
+    s += "Note: in simulation hunting persists down to " + g(v.sim_critical) + ", " +
+         pct(1.0 - v.sim_critical / v.df_critical) + " below the DF fold. Near the fold the cycle is at flange "
+         "contact with a sliding friction element, a motion with strong harmonics that a single-harmonic DF "
+         "misses; the stable branch above the fold agrees (table).\n\n";
   if (v.agreements < static_cast<int>(v.points.size()))
     s += "Note: the verdicts differ at " + std::to_string(v.points.size() - static_cast<std::size_t>(v.agreements)) +
          " point(s); near a fold both verdicts are marginal, and a grazing contact makes the Poincare map "
