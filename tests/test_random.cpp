@@ -106,3 +106,20 @@ TEST(Random, MonteCarloDuffingMatchesFokkerPlanck) {
   EXPECT_TRUE(test::near_rel(var, 11.9557321888, 0.02)) << var << " +- " << ci_var * var;
   EXPECT_GT(var, 1.05 * sl.frequency.sigma(0) * sl.frequency.sigma(0));
 }
+
+TEST(Random, ContinuationInSpeedMatchesPointSolves) {
+  // The fixed point continued in V by the continuation core: at branch points, a fresh Newton
+  // solve of the model at that speed gives the same sigmas.
+  auto c = load("wheelset_random.ini");
+  const auto b = analysis::random_branch(c.model, *c.random, 30.0, 90.0);
+  ASSERT_GT(b.points.size(), 5u);
+  EXPECT_NEAR(b.points.front().p, 30.0, 1e-9);
+  EXPECT_NEAR(b.points.back().p, 90.0, 1e-9);
+  for (std::size_t i = 0; i < b.points.size(); i += b.points.size() / 3) {
+    auto m = c.model;
+    m.set_parameter_value(b.points[i].p);
+    const auto r = analysis::random_response(m, *c.random);
+    for (int j = 0; j < r.frequency.sigma.size(); ++j)
+      EXPECT_TRUE(test::near_rel(b.points[i].sigma(j), r.frequency.sigma(j), 1e-8)) << "V = " << b.points[i].p;
+  }
+}

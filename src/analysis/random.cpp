@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "dfcont/continuation/continuation.hpp"
 #include "dfcont/error.hpp"
 
 namespace dfcont::analysis {
@@ -87,6 +88,67 @@ RandomResult random_response(const model::Model& m, const RandomOptions& o) {
     r.psd_w.push_back(o.psd_w_min * std::pow(o.psd_w_max / o.psd_w_min, double(i) / (o.psd_points - 1)));
   r.psd = rr.psd(r.frequency.sigma, r.psd_w);
   return r;
+}
+
+namespace {
+
+class RandomFixedPoint : public continuation::Problem {
+ public:
+  RandomFixedPoint(const model::Model& m, const RandomOptions& o, int k) : m_(m), o_(o), k_(k) {}
+  int dim() const override { return k_ + 1; }
+  void residual(const Eigen::VectorXd& x, Eigen::VectorXd& F) const override {
+    model::Model m = m_;  // the matrices depend on the parameter: rebuild at x(k)
+    m.set_parameter_value(x(k_));
+    const problems::RandomResponse rr(m, o_.input, o_.hysteresis);
+    const Eigen::VectorXd s = x.head(k_).array().exp().matrix();
+    F = rr.frequency(s).array().log().matrix() - x.head(k_);
+  }
+  std::string invalid(const Eigen::VectorXd& x) const override {
+    return x(k_) > 0.0 ? std::string() : m_.parameter() + " reached zero";
+  }
+  // log sigmas are O(1) already; the parameter is measured relative to its case value.
+  Eigen::VectorXd scale() const override {
+    Eigen::VectorXd s = Eigen::VectorXd::Ones(k_ + 1);
+    s(k_) = std::fabs(m_.parameter_value());
+    return s;
+  }
+
+ private:
+  const model::Model& m_;
+  const RandomOptions& o_;
+  int k_;
+};
+
+}  // namespace
+
+RandomBranch random_branch(const model::Model& m, const RandomOptions& o, double p_lo, double p_hi) {
+  if (!(p_lo > 0.0 && p_hi > p_lo)) throw Error("random sweep: needs 0 < low < high, got " + fmt(p_lo) + ", " + fmt(p_hi));
+  const RandomResult start = random_response(m, o);
+  const int k = static_cast<int>(start.unknowns.size());
+  RandomFixedPoint prob(m, o, k);
+  Eigen::VectorXd x0(k + 1);
+  x0.head(k) = start.frequency.sigma.array().log().matrix();
+  x0(k) = m.parameter_value();
+  continuation::Options co;
+  co.tol = 1e-10;
+  co.h0 = 0.02;
+  co.hmax = 0.1;
+  co.max_points = 400;
+  co.fold_index = k;
+  co.bounds = {{k, p_lo, p_hi, m.parameter()}};
+  RandomBranch b;
+  for (int dir : {-1, +1}) {
+    Eigen::VectorXd d = Eigen::VectorXd::Zero(k + 1);
+    d(k) = dir;
+    const continuation::Branch br = continuation::trace(prob, x0, d, co, k);
+    std::vector<RandomBranchPoint> pts;
+    for (const auto& pt : br.points) pts.push_back({pt.x(k), pt.x.head(k).array().exp().matrix()});
+    if (dir < 0) b.points.insert(b.points.end(), pts.rbegin(), pts.rend());
+    else b.points.insert(b.points.end(), pts.begin() + (pts.empty() ? 0 : 1), pts.end());
+    for (const auto& sp : br.specials) b.folds += sp.kind == "fold";
+    b.stop_reasons.push_back(br.stop_reason);
+  }
+  return b;
 }
 
 }  // namespace dfcont::analysis

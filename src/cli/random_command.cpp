@@ -1,6 +1,7 @@
 // dfcont random CASE: random response by statistical linearization (both solvers) and PSDs.
 #include <boost/program_options.hpp>
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 
 #include "dfcont/analysis/case.hpp"
@@ -56,9 +57,10 @@ io::Json summary(const model::Model& m, const analysis::RandomOptions& o, const 
 int run_random(const std::vector<std::string>& args) {
   po::options_description opts("dfcont random CASE [options]");
   std::vector<std::string> sets;
-  std::string case_path, out_dir;
+  std::string case_path, out_dir, sweep;
   opts.add_options()("help", "this text")("set", po::value(&sets)->composing(), "override a case key")(
-      "out", po::value(&out_dir), "output directory (default out/CASE)")("quiet", "no progress on stderr");
+      "out", po::value(&out_dir), "output directory (default out/CASE)")("quiet", "no progress on stderr")(
+      "sweep", po::value(&sweep), "LOW,HIGH: continue the fixed point in the model parameter; writes DIR/sweep.csv");
   const po::variables_map vm = parse_args(args, opts, "case", case_path);
   if (vm.count("help")) {
     std::cout << opts << "\nWrites DIR/summary.json, DIR/psd.csv and DIR/psd.svg.\n"
@@ -96,6 +98,24 @@ int run_random(const std::vector<std::string>& args) {
   io::write_atomic(out_dir + "/psd.csv", csv.str());
   io::write_atomic(out_dir + "/psd.svg", plot.str());
   io::write_atomic(out_dir + "/summary.json", summary(m, *c.random, r).dump());
+  if (!sweep.empty()) {
+    const auto comma = sweep.find(',');
+    if (comma == std::string::npos) throw Error("--sweep '" + sweep + "' must be LOW,HIGH");
+    const double lo = std::atof(sweep.substr(0, comma).c_str()), hi = std::atof(sweep.substr(comma + 1).c_str());
+    const analysis::RandomBranch b = analysis::random_branch(m, *c.random, lo, hi);
+    std::vector<std::string> h = {m.parameter()};
+    for (const auto& u : r.unknowns) h.push_back(u.label);
+    io::Csv sc(h, {"dfcont random --sweep: statistical-linearization sigmas continued in " + m.parameter() +
+                       "; units: " + m.units() + "; branch ends: " + b.stop_reasons.front() + " | " +
+                       b.stop_reasons.back()});
+    for (const auto& p : b.points) {
+      std::vector<double> row = {p.p};
+      for (int i = 0; i < p.sigma.size(); ++i) row.push_back(p.sigma(i));
+      sc.row(row);
+    }
+    io::write_atomic(out_dir + "/sweep.csv", sc.str());
+    std::cout << "wrote " << out_dir << "/sweep.csv (" << b.points.size() << " points, " << b.folds << " folds)\n";
+  }
   std::cout << "wrote " << out_dir << "/summary.json, psd.csv and psd.svg (" << r.frequency.iterations
             << (c.random->substitution ? " substitution" : " Newton") << " iterations)\n";
   return 0;

@@ -41,4 +41,17 @@ struct RandomResult {
 
 RandomResult random_response(const model::Model& m, const RandomOptions& o);
 
+// The fixed point continued in the model parameter (speed; the track spectrum scales with it)
+// by the continuation core: unknowns [log sigma..., p], equations log(computed) - log(assumed).
+struct RandomBranchPoint {
+  double p = 0.0;
+  Eigen::VectorXd sigma;
+};
+struct RandomBranch {
+  std::vector<RandomBranchPoint> points;
+  std::vector<std::string> stop_reasons;
+  int folds = 0;
+};
+RandomBranch random_branch(const model::Model& m, const RandomOptions& o, double p_lo, double p_hi);
+
 }  // namespace dfcont::analysis
