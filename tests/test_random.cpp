@@ -123,3 +123,37 @@ TEST(Random, ContinuationInSpeedMatchesPointSolves) {
       EXPECT_TRUE(test::near_rel(b.points[i].sigma(j), r.frequency.sigma(j), 1e-8)) << "V = " << b.points[i].p;
   }
 }
+
+#include "dfcont/models/track_spectra.hpp"
+
+TEST(Random, TrackSpectraAgainstPublishedValues) {
+  // ERRI B176 high level against the GENSYS tabulation (rail-reference.md 3.1): in m^2/(1/m),
+  // 2 pi S(Omega) at wavelengths 50, 10, 5 m is 2.3194e-4, 6.1608e-6, 7.3333e-7 (lateral) and
+  // 4.0897e-4, 1.0863e-5, 1.2931e-6 (vertical), to 3e-5 (and to the 5 digits given).
+  const auto lat = models::erri_b176("high", "lateral"), ver = models::erri_b176("high", "vertical");
+  const double lam[] = {50, 10, 5}, L[] = {2.3194e-4, 6.1608e-6, 7.3333e-7}, Vv[] = {4.0897e-4, 1.0863e-5, 1.2931e-6};
+  for (int i = 0; i < 3; ++i) {
+    const double W = 2 * pi / lam[i];
+    EXPECT_TRUE(test::near_rel(2 * pi * lat(W), L[i], 1e-4)) << lam[i];
+    EXPECT_TRUE(test::near_rel(2 * pi * ver(W), Vv[i], 1e-4)) << lam[i];
+  }
+  // FRA class 4 alignment: k A Omega_c^2 / (Omega^2 (Omega^2 + Omega_c^2)) cm^2/(rad/m), k = 0.25.
+  const auto f4 = models::fra_class(4, "alignment");
+  const double W = 0.5;
+  EXPECT_TRUE(test::near_rel(f4(W), 1e-4 * 0.25 * 0.3027 * 0.8245 * 0.8245 / (W * W * (W * W + 0.8245 * 0.8245)), 1e-12));
+  // Unit conversion keeps the variance: int S_L dW_L = int S_m dW_m / l^2 (here over a band).
+  const double l = 0.3048;
+  const auto SL = models::in_model_units(lat, l);
+  const double vm = numerics::integrate<double>(lat, 0.01, 2.0), vl = numerics::integrate<double>(SL, 0.01 * l, 2.0 * l);
+  EXPECT_TRUE(test::near_rel(vl, vm / (l * l), 1e-10));
+}
+
+TEST(Random, SpatialSpectrumUsesTheFrequencyDomain) {
+  // The wheelset on ERRI B176 high-level lateral alignment at 50 ft/s: the frequency-domain fixed
+  // point converges; the Lyapunov solver declines (no shaping filter for this spectrum).
+  auto c = load("wheelset_random_erri.ini");
+  const auto r = analysis::random_response(c.model, *c.random);
+  EXPECT_TRUE(r.frequency.converged);
+  EXPECT_FALSE(r.lyapunov_run);
+  EXPECT_GT(r.stats.rms_q(0), 0.0);
+}

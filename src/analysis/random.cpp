@@ -4,6 +4,7 @@
 
 #include "dfcont/continuation/continuation.hpp"
 #include "dfcont/error.hpp"
+#include "dfcont/models/track_spectra.hpp"
 
 namespace dfcont::analysis {
 
@@ -22,10 +23,26 @@ RandomOptions RandomOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   RandomOptions o;
   const std::string k = "random.";
   const std::string kind = cfg.text(k + "input");
-  if (kind != "white" && kind != "track")
-    throw Error(cfg.where() + ": key 'random.input' = '" + kind + "' must be white or track");
-  o.input.kind = kind == "white" ? RandomInput::Kind::white : RandomInput::Kind::track;
-  if (o.input.kind == RandomInput::Kind::white) {
+  if (kind != "white" && kind != "track" && kind != "erri_b176" && kind != "fra")
+    throw Error(cfg.where() + ": key 'random.input' = '" + kind + "' must be white, track, erri_b176 or fra");
+  o.input.kind = kind == "white" ? RandomInput::Kind::white
+                 : kind == "track" ? RandomInput::Kind::track : RandomInput::Kind::spatial;
+  if (kind == "erri_b176" || kind == "fra") {
+    // Spatial spectra in SI converted to the model's length unit (metres per unit).
+    const double metres = cfg.num(k + "length_unit_m");
+    std::function<double(double)> S;
+    if (kind == "erri_b176") {
+      const models::ErriB176 e = models::erri_b176(cfg.text(k + "level", "high"), cfg.text(k + "direction", "lateral"));
+      o.input.spatial_cuts = {e.Omega_r * metres, e.Omega_c * metres};
+      S = e;
+    } else {
+      models::FraClass f = models::fra_class(cfg.integer(k + "class"), cfg.text(k + "direction", "alignment"));
+      f.Omega_min = cfg.num(k + "Omega_min");  // rad/m
+      o.input.spatial_cuts = {f.Omega_min * metres, f.Omega_c * metres};
+      S = f;
+    }
+    o.input.spatial = models::in_model_units(S, metres);
+  } else if (o.input.kind == RandomInput::Kind::white) {
     o.input.Q = cfg.num(k + "Q");
   } else {
     const int cls = cfg.integer(k + "class", 0);
@@ -53,7 +70,7 @@ RandomOptions RandomOptions::read(io::CaseConfig& cfg, const model::Model& m) {
     if (!ok) throw Error(cfg.where() + ": key 'random." + key + "' = " + fmt(v) + " " + what);
   };
   if (o.input.kind == RandomInput::Kind::white) need(o.input.Q > 0, "Q", o.input.Q, "must be > 0");
-  else {
+  else if (o.input.kind == RandomInput::Kind::track) {
     need(o.input.K > 0, "K", o.input.K, "must be > 0");
     need(o.input.w0 > 0, "w0", o.input.w0, "must be > 0 (w0 = 0 is not a stationary process)");
   }
@@ -74,7 +91,9 @@ RandomResult random_response(const model::Model& m, const RandomOptions& o) {
   // Substitution contracts slowly (factor ~0.9 for the Duffing case): give it room.
   const int max_iter = o.substitution ? 2000 : 100;
   r.frequency = rr.solve(true, o.substitution, 1e-12, max_iter);
-  if (rr.delay_free()) {
+  if (o.input.kind == RandomInput::Kind::spatial) {
+    r.lyapunov.why = "not run: a spatial spectrum has no finite shaping filter here";
+  } else if (rr.delay_free()) {
     r.lyapunov = rr.solve(false, o.substitution, 1e-12, max_iter);
     r.lyapunov_run = true;
   } else {

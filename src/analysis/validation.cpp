@@ -300,6 +300,8 @@ MonteCarlo monte_carlo(const model::Model& m, const RandomOptions& o, const Rand
   mc.samples = samples, mc.duration = duration, mc.step = step, mc.seed = seed;
   const int n = m.n(), ne = static_cast<int>(m.elements.size()), nq = n + ne;
   const bool track = o.input.kind == problems::RandomInput::Kind::track;
+  if (o.input.kind == problems::RandomInput::Kind::spatial)
+    throw Error("Monte Carlo: sample paths are generated for white noise and the first-order track filter only");
   const double Q = track ? M_PI * o.input.K * m.parameter_value() : o.input.Q;
   const double transient = 0.1 * duration, dt_out = 5.0 * step;
   double lag = 0.0;

@@ -34,6 +34,8 @@ io::Json summary(const model::Model& m, const analysis::RandomOptions& o, const 
   io::Json in = io::Json::object();
   if (o.input.kind == problems::RandomInput::Kind::white)
     in.set("kind", "white").set("Q", o.input.Q).set("spectrum", "S = Q/pi, one-sided in w (rad/s)");
+  else if (o.input.kind == problems::RandomInput::Kind::spatial)
+    in.set("kind", "spatial").set("spectrum", "one-sided S(Omega) per rad per model length, S(w) = S(w/V)/V");
   else
     in.set("kind", "track").set("K", o.input.K).set("w0", o.input.w0).set("spectrum", "S = K V/(w0^2 + w^2), one-sided in w (rad/s)");
   in.set("units", o.input_units);

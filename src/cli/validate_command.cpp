@@ -178,6 +178,15 @@ namespace {
 int validate_random(const std::string& case_path, analysis::Case& c, const std::string& out_dir) {
   const auto sl = analysis::random_response(c.model, *c.random);
   const auto& o = *c.random;
+  if (o.input.kind == problems::RandomInput::Kind::spatial) {
+    const std::string stem = default_out_dir(case_path).substr(4);
+    io::ensure_dir(out_dir);
+    io::write_atomic(out_dir + "/report.md", "## " + stem + " (random)\n\nNo Monte Carlo: sample paths are generated "
+                     "for white noise and the first-order track filter only; this case's spatial spectrum is "
+                     "solved by the frequency-domain linearization alone (`dfcont random`).\n\n");
+    std::cout << "wrote " << out_dir << "/report.md (no Monte Carlo for a spatial spectrum)\n";
+    return 0;
+  }
   const auto mc = analysis::monte_carlo(c.model, o, sl, c.sim, o.mc_samples, o.mc_duration, o.mc_step,
                                         static_cast<std::uint64_t>(o.mc_seed));
   io::Csv csv({"quantity", "linearized_rms", "monte_carlo_rms", "ci95", "error"},

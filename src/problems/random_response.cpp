@@ -14,6 +14,7 @@ using model::VectorXcd;
 using std::numbers::pi;
 
 double RandomInput::spectrum(double w, double V) const {
+  if (kind == Kind::spatial) return spatial(w / V) / V;
   return kind == Kind::white ? Q / pi : K * V / (w0 * w0 + w * w);
 }
 
@@ -28,7 +29,8 @@ RandomResponse::RandomResponse(const model::Model& m, RandomInput in, Hysteresis
   if (static_cast<int>(in_.shape.size()) != m.ni())
     throw Error("random response: " + std::to_string(in_.shape.size()) + " input weights for " +
                 std::to_string(m.ni()) + " model inputs");
-  if (in_.kind == RandomInput::Kind::white ? !(in_.Q > 0) : !(in_.K > 0 && in_.w0 > 0))
+  if (in_.kind == RandomInput::Kind::spatial ? !in_.spatial
+      : in_.kind == RandomInput::Kind::white ? !(in_.Q > 0) : !(in_.K > 0 && in_.w0 > 0))
     throw Error("random response: the input needs Q > 0 (white) or K > 0 and w0 > 0 (track; w0 = 0 is not stationary)");
   for (int e = 0; e < static_cast<int>(m.elements.size()); ++e) {
     const auto ue = static_cast<std::size_t>(e);
@@ -50,6 +52,7 @@ RandomResponse::RandomResponse(const model::Model& m, RandomInput in, Hysteresis
   for (const cplx& ev : model::eigenvalues(model::state_matrix(mats_, 0.0, model::linear_gains(m))))
     if (ev.imag() > 0.0) cuts_.push_back(ev.imag());
   if (in_.kind == RandomInput::Kind::track) cuts_.push_back(in_.w0);
+  for (double W : in_.spatial_cuts) cuts_.push_back(W * p_);
 }
 
 bool RandomResponse::delay_free() const { return mats_.lag.size() == 0 || mats_.lag.cwiseAbs().maxCoeff() == 0.0; }
@@ -152,6 +155,9 @@ VectorXd RandomResponse::lyapunov(const VectorXd& s) const {
   if (!delay_free())
     throw Error("random response: the state-space (Lyapunov) solver needs delay-free inputs; "
                 "use the frequency-domain solver for axle delays");
+  if (in_.kind == RandomInput::Kind::spatial)
+    throw Error("random response: the state-space (Lyapunov) solver needs white noise or the first-order "
+                "track filter; a tabulated spatial spectrum uses the frequency-domain solver");
   const int n = m_.n(), ne = static_cast<int>(m_.elements.size());
   const bool track = in_.kind == RandomInput::Kind::track;
   const int ix = 2 * n, im = 2 * n + (track ? 1 : 0), N = im + static_cast<int>(aux_.size());

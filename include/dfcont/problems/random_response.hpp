@@ -10,6 +10,7 @@
 // S = Q / pi; the track spectrum S = K V / (w0^2 + w^2) (3-87) is white noise of intensity pi K V
 // through xi' = -w0 xi + w (the seed prints +w0, an unstable filter).
 #include <complex>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -22,9 +23,13 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
 struct RandomInput {
-  enum class Kind { white, track } kind = Kind::white;
+  enum class Kind { white, track, spatial } kind = Kind::white;
   double Q = 0.0;            // white: intensity
   double K = 0.0, w0 = 0.0;  // track: S = K V / (w0^2 + w^2), V = the model parameter
+  // spatial: one-sided S(Omega) per (rad per model length); in time S(w) = S(w / V) / V.
+  // Frequency-domain solver only (no finite shaping filter).
+  std::function<double(double)> spatial;
+  std::vector<double> spatial_cuts;  // wavenumbers (rad per model length) where S bends or jumps
   std::vector<double> shape; // weight of each model input (default 1)
   double spectrum(double w, double V) const;  // one-sided S(w) of xi
 };
