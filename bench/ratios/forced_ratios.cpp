@@ -3,27 +3,18 @@
 // tabulated-geometry wheelset. Prints where each baseline fails and its cost per converged
 // point relative to continuation, measured in this run.
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <string>
 
+#include "timing.hpp"
 #include "dfcont/analysis/forced.hpp"
 #include "dfcont/baselines/seed_forced.hpp"
 
 using namespace dfcont;
+using dfcont::bench::best_ms;
 
 namespace {
 
-template <class F>
-double best_ms(int repeats, F&& f) {
-  double best = 1e300;
-  for (int i = 0; i < repeats; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    f();
-    best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  }
-  return best;
-}
 
 // Frequency intervals where a sweep failed, as "a-b" (rad/s).
 std::string failures(const baselines::SeedSweep& s) {

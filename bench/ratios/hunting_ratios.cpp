@@ -3,28 +3,19 @@
 // seed's LIMCY pattern search (4-4, 4-6), each over the same amplitude range. Prints time per
 // locus and per point, and ratios to continuation measured in this run.
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <string>
 #include <vector>
 
+#include "timing.hpp"
 #include "dfcont/analysis/hunting.hpp"
 #include "dfcont/baselines/limcy.hpp"
 
 using namespace dfcont;
+using dfcont::bench::best_ms;
 
 namespace {
 
-template <class F>
-double best_ms(int repeats, F&& f) {
-  double best = 1e300;
-  for (int i = 0; i < repeats; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    f();
-    best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  }
-  return best;
-}
 
 struct Row {
   std::string method;

@@ -25,9 +25,7 @@ SimSettings SimSettings::read(io::CaseConfig& cfg) {
   s.ramp_rates = cfg.list(k + "ramp_rates", std::vector<double>{});
   s.sweep_points = cfg.integer(k + "sweep_points", s.sweep_points);
   s.ramp_stop = cfg.num(k + "ramp_stop", s.ramp_stop);
-  auto need = [&](bool ok, const std::string& key, double v, const char* what) {
-    if (!ok) throw Error(cfg.where() + ": key 'simulate." + key + "' = " + fmt(v) + " " + what);
-  };
+  auto need = [&](bool ok, const std::string& key, double v, const char* what) { cfg.require(ok, "simulate." + key, v, what); };
   need(s.integrator.rtol > 0 && s.integrator.rtol < 1e-2, "rtol", s.integrator.rtol, "must be in (0, 1e-2)");
   need(s.integrator.atol > 0, "atol", s.integrator.atol, "must be > 0");
   need(s.ode.eps > 0, "eps", s.ode.eps, "must be > 0");

@@ -33,9 +33,7 @@ ForcedOptions ForcedOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   o.h0 = cfg.num(s + "h0", o.h0);
   o.hmax = cfg.num(s + "hmax", o.hmax);
   o.tol = cfg.num(s + "tol", o.tol);
-  auto need = [&](bool ok, const std::string& key, double v, const char* what) {
-    if (!ok) throw Error(cfg.where() + ": key 'forced." + key + "' = " + fmt(v) + " " + what);
-  };
+  auto need = [&](bool ok, const std::string& key, double v, const char* what) { cfg.require(ok, "forced." + key, v, what); };
   need(o.w_min > 0, "w_min", o.w_min, "must be > 0");
   need(o.w_max > o.w_min, "w_max", o.w_max, "must exceed w_min");
   for (double a : o.amplitudes) need(a > 0, "amplitude", a, "must be > 0");

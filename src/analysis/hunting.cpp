@@ -28,9 +28,7 @@ HuntingOptions HuntingOptions::read(io::CaseConfig& cfg, const std::string& s) {
   o.hmax = cfg.num(s + ".hmax", o.hmax);
   o.tol = cfg.num(s + ".tol", o.tol);
   o.xi = cfg.num(s + ".xi", o.xi);
-  auto need = [&](bool ok, const std::string& key, double v, const char* what) {
-    if (!ok) throw Error(cfg.where() + ": key '" + s + "." + key + "' = " + fmt(v) + " " + what);
-  };
+  auto need = [&](bool ok, const std::string& key, double v, const char* what) { cfg.require(ok, s + "." + key, v, what); };
   need(o.p_min > 0, "p_min", o.p_min, "must be > 0");
   need(o.p_max > o.p_min, "p_max", o.p_max, "must exceed p_min");
   need(o.A_max > 0, "A_max", o.A_max, "must be > 0");

@@ -66,9 +66,7 @@ RandomOptions RandomOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   o.mc_duration = cfg.num(k + "mc_duration", o.mc_duration);
   o.mc_step = cfg.num(k + "mc_step", o.mc_step);
   o.mc_seed = cfg.integer(k + "mc_seed", static_cast<int>(o.mc_seed));
-  auto need = [&](bool ok, const std::string& key, double v, const char* what) {
-    if (!ok) throw Error(cfg.where() + ": key 'random." + key + "' = " + fmt(v) + " " + what);
-  };
+  auto need = [&](bool ok, const std::string& key, double v, const char* what) { cfg.require(ok, "random." + key, v, what); };
   if (o.input.kind == RandomInput::Kind::white) need(o.input.Q > 0, "Q", o.input.Q, "must be > 0");
   else if (o.input.kind == RandomInput::Kind::track) {
     need(o.input.K > 0, "K", o.input.K, "must be > 0");

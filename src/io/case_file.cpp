@@ -170,6 +170,10 @@ std::map<std::string, std::string> CaseConfig::take_section(const std::string& s
   return out;
 }
 
+void CaseConfig::require(bool ok, const std::string& key, double value, const std::string& what) const {
+  if (!ok) throw Error(where() + ": key '" + key + "' = " + fmt(value) + " " + what);
+}
+
 void CaseConfig::finish() const {
   for (const auto& k : order_)
     if (!taken_.count(k))
