@@ -124,12 +124,22 @@ VectorXcd element_inputs(const Matrices& m, const VectorXcd& X, double w) {
 }
 
 MatrixXcd dynamic_matrix(const Matrices& m, double w, const std::vector<cplx>& gains) {
-  MatrixXcd D = (-w * w * m.M + m.K).cast<cplx>() + cplx(0.0, w) * m.C.cast<cplx>();
-  for (std::size_t e = 0; e < gains.size(); ++e) {
-    const VectorXcd row = m.c[e].cast<cplx>() + cplx(0.0, w) * m.d[e].cast<cplx>();
-    D += gains[e] * m.b[e].cast<cplx>() * row.transpose();
-  }
+  MatrixXcd D;
+  dynamic_matrix(m, w, gains, D);
   return D;
+}
+
+void dynamic_matrix(const Matrices& m, double w, const std::vector<cplx>& gains, MatrixXcd& D) {
+  const Eigen::Index n = m.M.rows();
+  D.resize(n, n);
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = 0; i < n; ++i) D(i, j) = cplx(m.K(i, j) - w * w * m.M(i, j), w * m.C(i, j));
+  for (std::size_t e = 0; e < gains.size(); ++e)
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const cplx a = gains[e] * cplx(m.c[e](j), w * m.d[e](j));
+      if (a == 0.0) continue;
+      for (Eigen::Index i = 0; i < n; ++i) D(i, j) += a * m.b[e](i);
+    }
 }
 
 MatrixXd state_matrix(const Matrices& m, double w, const std::vector<cplx>& gains) {

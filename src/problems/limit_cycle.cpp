@@ -55,7 +55,13 @@ void LimitCycle::residual(const VectorXd& x, VectorXd& F) const {
   const double w = x(iw()), p = x(ip());
   const VectorXcd Xv = X(x);
   m_.at(p, work_);
-  const VectorXcd r = model::dynamic_matrix(work_, w, gains(work_, Xv, w)) * Xv;
+  // r = (K - w^2 M + jw C) X + sum_e N_e Z_e b_e, without forming the dynamic matrix.
+  const VectorXcd z = model::element_inputs(work_, Xv, w);
+  VectorXcd r = (work_.K - w * w * work_.M).cast<cplx>() * Xv + cplx(0.0, w) * (work_.C.cast<cplx>() * Xv);
+  for (std::size_t e = 0; e < m_.elements.size(); ++e) {
+    const cplx ze = z(static_cast<int>(e));
+    r += (m_.elements[e].element->sidf(std::abs(ze), w) * ze) * work_.b[e].cast<cplx>();
+  }
   F.resize(2 * n_);
   for (int i = 0; i < n_; ++i) {
     const double s = row_scale_(i) * std::max(std::fabs(scale_(iA())), 1e-300);
@@ -90,7 +96,8 @@ bool LimitCycle::jacobian(const VectorXd& x, MatrixXd& J) const {
     dN[e] = a > 0.0 ? el.sidf_dA(a, w) : 0.0;
     dNw[e] = el.sidf_dw(a, w);
   }
-  const model::MatrixXcd D = model::dynamic_matrix(work_, w, N);
+  model::dynamic_matrix(work_, w, N, D_);
+  const model::MatrixXcd& D = D_;
   J.resize(2 * n_, dim());
   // t: the part of dr beyond D dX; dz: dZ_e/dt.
   auto column = [&](int col, const VectorXcd& dX, VectorXcd t, const VectorXcd& dz) {

@@ -88,6 +88,8 @@ VectorXcd element_inputs(const Matrices& m, const VectorXcd& X, double w);
 
 // Dynamic stiffness -w^2 M + jw C + K + sum_e N_e b_e (c_e + jw d_e)^T.
 MatrixXcd dynamic_matrix(const Matrices& m, double w, const std::vector<cplx>& gains);
+// Same, into existing storage (hot loops).
+void dynamic_matrix(const Matrices& m, double w, const std::vector<cplx>& gains, MatrixXcd& D);
 
 // First-order state matrix of the quasi-linear system with frozen gains N_e at frequency w
 // (an element's N_q/w acts as damping on its input).

@@ -43,6 +43,7 @@ class LimitCycle : public continuation::Problem {
   int n_, ref_;
   VectorXd scale_, row_scale_;
   mutable model::Matrices work_, dwork_;  // scratch: an adapter serves one trace at a time
+  mutable model::MatrixXcd D_;
   void put_column(MatrixXd& J, int col, const VectorXcd& r) const;
 };
 
