@@ -96,7 +96,20 @@ HuntingResult trace_hunting(const model::Model& m, const HuntingOptions& o) {
       es.ok = true;
       es.x = lc.pack(X0 * (A0 / std::abs(X0(o.ref_dof))), w0, o.p_start);
     } else {
-      es = problems::eigen_method(lc, A0, X_guess, w_guess, p_guess, o.p_min, o.p_max, 1e-3);
+      // Newton straight from the linear mode at the Hopf point is cheap when it works (a loose
+      // eigen-method solve costs ~100 eigenvalue problems); the seed's method is the fallback.
+      const VectorXd guess = lc.pack(X_guess * (A0 / std::abs(X_guess(o.ref_dof))), w_guess, p_guess);
+      lc.set_reference(guess);
+      continuation::Options no;
+      no.tol = o.tol;
+      no.max_newton = 15;
+      const continuation::Correction c = continuation::correct(lc, guess, lc.iA(), no);
+      if (c.ok && lc.invalid(c.x).empty() && c.x(lc.ip()) >= o.p_min && c.x(lc.ip()) <= o.p_max) {
+        es.ok = true;
+        es.x = c.x;
+      } else {
+        es = problems::eigen_method(lc, A0, X_guess, w_guess, p_guess, o.p_min, o.p_max, 1e-3);
+      }
     }
     if (!es.ok) {
       r.branches.push_back({0, "start", "no limit cycle found at A = " + fmt(A0) + ": " + es.why, A0});

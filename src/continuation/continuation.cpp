@@ -271,6 +271,17 @@ class Tracer {
 
 }  // namespace
 
+Correction correct(const Problem& p, const VectorXd& x0, int fixed, const Options& o) {
+  int evals = 0;
+  const Scaled sp{p, p.scale(), &evals};
+  VectorXd a = VectorXd::Zero(p.dim());
+  a(fixed) = 1.0;
+  const VectorXd y0 = sp.y(x0);
+  Correction c = newton(sp, y0, a, y0, o);
+  c.x = sp.x(c.x);
+  return c;
+}
+
 Branch trace(const Problem& p, const VectorXd& x0, const VectorXd& direction, const Options& o, int fixed) {
   Tracer tr(p, o);
   return tr.run(x0, direction, fixed);

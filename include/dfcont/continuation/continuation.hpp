@@ -82,6 +82,10 @@ struct Branch {
   int residual_evals = 0;
 };
 
+// Newton correction of x0 with the component `fixed` held (a start point from a rough guess);
+// Correction::x is in unscaled unknowns.
+Correction correct(const Problem& p, const VectorXd& x0, int fixed, const Options& o);
+
 // Corrects x0 (keeping the component `fixed` at its value) and traces from it in the
 // direction whose tangent has a positive projection on `direction` (zero: free).
 Branch trace(const Problem& p, const VectorXd& x0, const VectorXd& direction, const Options& o, int fixed);
