@@ -25,10 +25,12 @@ struct Scaled {
   }
   // Jacobian in scaled unknowns. With f0 = F(y) given, forward differences (m evaluations, enough
   // for Newton); without, central differences (2m, for tangents that locate folds).
-  MatrixXd J(const VectorXd& y, const VectorXd* f0 = nullptr) const {
+  MatrixXd J(const VectorXd& y, const VectorXd* f0 = nullptr, bool* analytic = nullptr) const {
     const int m = p.dim();
     MatrixXd J(m - 1, m);
-    if (p.jacobian(x(y), J)) return J * s.asDiagonal();
+    const bool an = p.jacobian(x(y), J);
+    if (analytic) *analytic = an;
+    if (an) return J * s.asDiagonal();
     VectorXd yp = y, ym = y;
     for (int j = 0; j < m; ++j) {
       const double h = (f0 ? 1e-8 : 1e-6) * std::max(1.0, std::fabs(y(j)));
@@ -71,7 +73,12 @@ Correction newton(const Scaled& sp, VectorXd y, const VectorXd& a, const VectorX
       return c;
     }
     MatrixXd G(m, m);
-    G.topRows(m - 1) = sp.J(y, &f);
+    bool analytic = false;
+    const MatrixXd J = sp.J(y, &f, &analytic);
+    G.topRows(m - 1) = J;
+    // Kept for the tangent only when analytic: forward differences are too coarse to locate folds.
+    if (analytic) c.J = J;
+    else c.J.resize(0, 0);
     G.row(m - 1) = a.transpose();
     VectorXd rhs(m);
     rhs.head(m - 1) = -f;
@@ -93,10 +100,12 @@ Correction newton(const Scaled& sp, VectorXd y, const VectorXd& a, const VectorX
   return c;
 }
 
-VectorXd null_vector(const Scaled& sp, const VectorXd& y, const VectorXd& prev) {
+// Tangent at y; `J` (if given) is a Jacobian formed within a converged Newton step of y, which
+// is as good for the tangent and saves forming another.
+VectorXd null_vector(const Scaled& sp, const VectorXd& y, const VectorXd& prev, const MatrixXd* J = nullptr) {
   const int m = sp.p.dim();
   MatrixXd G(m, m);
-  G.topRows(m - 1) = sp.J(y);
+  G.topRows(m - 1) = J && J->rows() == m - 1 ? *J : sp.J(y);
   G.row(m - 1) = prev.transpose();
   VectorXd rhs = VectorXd::Zero(m);
   rhs(m - 1) = 1.0;
@@ -190,7 +199,7 @@ class Tracer {
       const VectorXd y = ys_.back(), t = b.points.back().tangent;
       Correction c = at(y, t, h);
       VectorXd tn;
-      if (c.ok) tn = null_vector(sp_, c.x, t);
+      if (c.ok) tn = null_vector(sp_, c.x, t, &c.J);
       if (!c.ok || std::acos(std::clamp(tn.dot(t), -1.0, 1.0)) > o_.max_turn) {
         h *= 0.5;
         if (h < o_.hmin)

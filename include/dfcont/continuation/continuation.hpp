@@ -66,6 +66,7 @@ struct Correction {
   VectorXd x;
   double residual = 0.0;
   int iterations = 0;
+  MatrixXd J;  // the last analytic Jacobian Newton formed (within its final step of x; scaled)
 };
 
 struct Special {
