@@ -167,7 +167,11 @@ std::vector<cplx> linear_gains(const Model& model) {
 }
 
 std::vector<cplx> eigenvalues(const MatrixXd& A) {
-  Eigen::EigenSolver<MatrixXd> es(A, false);
+  // One solver per thread keeps its workspace between calls (stability verdicts call this at
+  // every branch point).
+  thread_local Eigen::EigenSolver<MatrixXd> es;
+  es.compute(A, false);
+  if (es.info() != Eigen::Success) throw Error("eigenvalues: the QR iteration did not converge");
   std::vector<cplx> v(es.eigenvalues().data(), es.eigenvalues().data() + es.eigenvalues().size());
   std::sort(v.begin(), v.end(), [](cplx a, cplx b) { return a.real() != b.real() ? a.real() > b.real() : a.imag() > b.imag(); });
   return v;
