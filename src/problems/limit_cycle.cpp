@@ -51,10 +51,18 @@ std::vector<cplx> LimitCycle::gains(const model::Matrices& mats, const VectorXcd
   return g;
 }
 
+const model::Matrices& LimitCycle::matrices(double p) const {
+  if (!(p == work_p_)) {
+    m_.at(p, work_);
+    work_p_ = p;
+  }
+  return work_;
+}
+
 void LimitCycle::residual(const VectorXd& x, VectorXd& F) const {
   const double w = x(iw()), p = x(ip());
   const VectorXcd Xv = X(x);
-  m_.at(p, work_);
+  matrices(p);
   // r = (K - w^2 M + jw C) X + sum_e N_e Z_e b_e, without forming the dynamic matrix.
   const VectorXcd z = model::element_inputs(work_, Xv, w);
   VectorXcd r = (work_.K - w * w * work_.M).cast<cplx>() * Xv + cplx(0.0, w) * (work_.C.cast<cplx>() * Xv);
@@ -84,8 +92,11 @@ bool LimitCycle::jacobian(const VectorXd& x, MatrixXd& J) const {
   const double w = x(iw()), p = x(ip());
   const cplx jw(0.0, w);
   const VectorXcd Xv = X(x);
-  m_.at(p, work_);
-  m_.dp(p, dwork_);
+  matrices(p);
+  if (!(p == dwork_p_)) {
+    m_.dp(p, dwork_);
+    dwork_p_ = p;
+  }
   const std::size_t ne = m_.elements.size();
   const VectorXcd z = model::element_inputs(work_, Xv, w);
   std::vector<cplx> N(ne), dN(ne), dNw(ne);
@@ -188,7 +199,7 @@ std::pair<cplx, double> critical(const model::Matrices& mats, double w, const st
 
 Stability table41_stability(const LimitCycle& lc, const VectorXd& x, double xi) {
   const double w = x(lc.iw());
-  const model::Matrices mats = lc.model().at(x(lc.ip()));
+  const model::Matrices& mats = lc.matrices(x(lc.ip()));
   const VectorXcd X = lc.X(x);
   Stability s;
   // The other eigenvalues move by O(xi) with the perturbation: read them off the A(1 + xi) solve.

@@ -4,6 +4,7 @@
 // each element's DF taken at the amplitude of its own input Z_e (seed 4-11, 4-12).
 // The reference DOF carries the phase and the amplitude: X_r = A, real.
 // Unknowns x = [Re X_j, Im X_j for j != r, w, p, A].
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,9 @@ class LimitCycle : public continuation::Problem {
   // Sets typical magnitudes from a point (used for scaling the unknowns and the equations).
   void set_reference(const VectorXd& x);
   const model::Model& model() const { return m_; }
+  // The model's matrices at p, evaluated once per parameter value (residual, Jacobian and the
+  // stability verdict at one point share them; the model must not change during a trace).
+  const model::Matrices& matrices(double p) const;
   int ref() const { return ref_; }
 
  private:
@@ -43,6 +47,7 @@ class LimitCycle : public continuation::Problem {
   int n_, ref_;
   VectorXd scale_, row_scale_;
   mutable model::Matrices work_, dwork_;  // scratch: an adapter serves one trace at a time
+  mutable double work_p_ = std::numeric_limits<double>::quiet_NaN(), dwork_p_ = std::numeric_limits<double>::quiet_NaN();
   mutable model::MatrixXcd D_;
   void put_column(MatrixXd& J, int col, const VectorXcd& r) const;
 };
