@@ -68,3 +68,17 @@ TEST(CaseFile, MalformedFiles) {
   EXPECT_EQ(c.list("run.speeds"), (std::vector<double>{1, 2.5, 3}));
   EXPECT_TRUE(throws_with([&] { c.list("run.bad"); }, {"run.bad", "not a finite number"}));
 }
+
+TEST(CaseFile, ChoicesAndNumberLists) {
+  CaseConfig cfg("", {"a.mode=fast", "a.bad=slow", "a.xs=1, 2.5,3", "a.trail=1,2,", "a.hole=1,,2", "a.nan=1,nan"});
+  EXPECT_EQ(cfg.choice("a.mode", {"fast", "exact"}), "fast");
+  EXPECT_EQ(cfg.choice("a.none", {"fast", "exact"}, "exact"), "exact");
+  EXPECT_TRUE(throws_with([&] { cfg.choice("a.bad", {"fast", "exact", "both"}); },
+                          {"key 'a.bad' = 'slow'", "must be fast, exact or both"}));
+  EXPECT_EQ(cfg.list("a.xs"), (std::vector<double>{1.0, 2.5, 3.0}));
+  // A trailing or doubled comma is a missing number, not something to drop silently.
+  EXPECT_TRUE(throws_with([&] { cfg.list("a.trail"); }, {"a.trail", "empty item"}));
+  EXPECT_TRUE(throws_with([&] { cfg.list("a.hole"); }, {"a.hole", "item ''"}));
+  EXPECT_TRUE(throws_with([&] { cfg.list("a.nan"); }, {"a.nan", "'nan'"}));
+  EXPECT_TRUE(throws_with([] { dfcont::io::parse_number_list("0.03,x", "--y0"); }, {"--y0", "'x'"}));
+}

@@ -10,14 +10,8 @@ SimSettings SimSettings::read(io::CaseConfig& cfg) {
   const std::string k = "simulate.";
   s.integrator.rtol = cfg.num(k + "rtol", s.integrator.rtol);
   s.integrator.atol = cfg.num(k + "atol", s.integrator.atol);
-  const std::string method = cfg.text(k + "method", "bdf");
-  if (method != "bdf" && method != "adams")
-    throw Error(cfg.where() + ": key 'simulate.method' = '" + method + "' must be bdf or adams");
-  s.integrator.adams = method == "adams";
-  const std::string friction = cfg.text(k + "friction", "events");
-  if (friction != "events" && friction != "regularised")
-    throw Error(cfg.where() + ": key 'simulate.friction' = '" + friction + "' must be events or regularised");
-  s.ode.regularised = friction == "regularised";
+  s.integrator.adams = cfg.choice(k + "method", {"bdf", "adams"}, "bdf") == "adams";
+  s.ode.regularised = cfg.choice(k + "friction", {"events", "regularised"}, "events") == "regularised";
   s.ode.eps = cfg.num(k + "eps", s.ode.eps);
   s.max_periods = cfg.integer(k + "max_periods", s.max_periods);
   s.tol = cfg.num(k + "tol", s.tol);

@@ -18,10 +18,8 @@ using problems::Sweep;
 ForcedOptions ForcedOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   ForcedOptions o;
   const std::string s = "forced.";
-  const std::string sweep = cfg.text(s + "sweep", "frequency");
-  if (sweep != "frequency" && sweep != "amplitude")
-    throw Error(cfg.where() + ": key 'forced.sweep' = '" + sweep + "' must be frequency or amplitude");
-  o.sweep = sweep == "frequency" ? Sweep::frequency : Sweep::amplitude;
+  o.sweep = cfg.choice(s + "sweep", {"frequency", "amplitude"}, "frequency") == "frequency" ? Sweep::frequency
+                                                                                            : Sweep::amplitude;
   o.w_min = cfg.num(s + "w_min");
   o.w_max = cfg.num(s + "w_max");
   o.amplitudes = cfg.list(s + "amplitude");

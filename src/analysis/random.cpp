@@ -22,9 +22,7 @@ double track_class_K(int c) {
 RandomOptions RandomOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   RandomOptions o;
   const std::string k = "random.";
-  const std::string kind = cfg.text(k + "input");
-  if (kind != "white" && kind != "track" && kind != "erri_b176" && kind != "fra")
-    throw Error(cfg.where() + ": key 'random.input' = '" + kind + "' must be white, track, erri_b176 or fra");
+  const std::string kind = cfg.choice(k + "input", {"white", "track", "erri_b176", "fra"});
   o.input.kind = kind == "white" ? RandomInput::Kind::white
                  : kind == "track" ? RandomInput::Kind::track : RandomInput::Kind::spatial;
   if (kind == "erri_b176" || kind == "fra") {
@@ -32,11 +30,13 @@ RandomOptions RandomOptions::read(io::CaseConfig& cfg, const model::Model& m) {
     const double metres = cfg.num(k + "length_unit_m");
     std::function<double(double)> S;
     if (kind == "erri_b176") {
-      const models::ErriB176 e = models::erri_b176(cfg.text(k + "level", "high"), cfg.text(k + "direction", "lateral"));
+      const models::ErriB176 e = models::erri_b176(cfg.choice(k + "level", {"high", "low"}, "high"),
+                                                  cfg.choice(k + "direction", {"lateral", "vertical"}, "lateral"));
       o.input.spatial_cuts = {e.Omega_r * metres, e.Omega_c * metres};
       S = e;
     } else {
-      models::FraClass f = models::fra_class(cfg.integer(k + "class"), cfg.text(k + "direction", "alignment"));
+      models::FraClass f = models::fra_class(cfg.integer(k + "class"),
+                                            cfg.choice(k + "direction", {"alignment", "profile"}, "alignment"));
       f.Omega_min = cfg.num(k + "Omega_min");  // rad/m
       o.input.spatial_cuts = {f.Omega_min * metres, f.Omega_c * metres};
       S = f;
@@ -50,14 +50,9 @@ RandomOptions RandomOptions::read(io::CaseConfig& cfg, const model::Model& m) {
     o.input.w0 = cfg.num(k + "w0");
   }
   o.input.shape = cfg.list(k + "shape", std::vector<double>(static_cast<std::size_t>(m.ni()), 1.0));
-  const std::string h = cfg.text(k + "hysteresis", "narrowband");
-  if (h != "narrowband" && h != "auxiliary")
-    throw Error(cfg.where() + ": key 'random.hysteresis' = '" + h + "' must be narrowband or auxiliary");
+  const std::string h = cfg.choice(k + "hysteresis", {"narrowband", "auxiliary"}, "narrowband");
   o.hysteresis = h == "auxiliary" ? problems::Hysteresis::auxiliary : problems::Hysteresis::narrowband;
-  const std::string solver = cfg.text(k + "solver", "newton");
-  if (solver != "newton" && solver != "substitution")
-    throw Error(cfg.where() + ": key 'random.solver' = '" + solver + "' must be newton or substitution");
-  o.substitution = solver == "substitution";
+  o.substitution = cfg.choice(k + "solver", {"newton", "substitution"}, "newton") == "substitution";
   o.psd_w_min = cfg.num(k + "psd_w_min", o.psd_w_min);
   o.psd_w_max = cfg.num(k + "psd_w_max", o.psd_w_max);
   o.psd_points = cfg.integer(k + "psd_points", o.psd_points);

@@ -1,7 +1,6 @@
 // dfcont random CASE: random response by statistical linearization (both solvers) and PSDs.
 #include <boost/program_options.hpp>
 #include <cmath>
-#include <cstdlib>
 #include <iostream>
 
 #include "dfcont/analysis/case.hpp"
@@ -73,6 +72,12 @@ int run_random(const std::vector<std::string>& args) {
   const analysis::Case c = analysis::load_case(case_path, sets);
   if (!c.random) throw Error(case_path + ": no [random] section");
   const model::Model& m = c.model;
+  std::vector<double> range;
+  if (!sweep.empty()) {
+    range = io::parse_number_list(sweep, "--sweep");
+    if (range.size() != 2 || !(range[0] > 0.0 && range[1] > range[0]))
+      throw Error("--sweep '" + sweep + "' must be LOW,HIGH with 0 < LOW < HIGH (" + m.parameter() + ")");
+  }
   if (!vm.count("quiet")) std::cerr << "random: solving the statistical-linearization fixed point\n";
   const analysis::RandomResult r = analysis::random_response(m, *c.random);
   std::vector<std::string> head = {"omega"};
@@ -101,10 +106,7 @@ int run_random(const std::vector<std::string>& args) {
   io::write_atomic(out_dir + "/psd.svg", plot.str());
   io::write_atomic(out_dir + "/summary.json", summary(m, *c.random, r).dump());
   if (!sweep.empty()) {
-    const auto comma = sweep.find(',');
-    if (comma == std::string::npos) throw Error("--sweep '" + sweep + "' must be LOW,HIGH");
-    const double lo = std::atof(sweep.substr(0, comma).c_str()), hi = std::atof(sweep.substr(comma + 1).c_str());
-    const analysis::RandomBranch b = analysis::random_branch(m, *c.random, lo, hi);
+    const analysis::RandomBranch b = analysis::random_branch(m, *c.random, range[0], range[1]);
     std::vector<std::string> h = {m.parameter()};
     for (const auto& u : r.unknowns) h.push_back(u.label);
     io::Csv sc(h, {"dfcont random --sweep: statistical-linearization sigmas continued in " + m.parameter() +

@@ -14,25 +14,6 @@ namespace dfcont::cli {
 
 namespace po = boost::program_options;
 
-namespace {
-
-std::vector<double> parse_list(const std::string& text, const std::string& what) {
-  std::vector<double> v;
-  std::size_t pos = 0;
-  while (pos <= text.size()) {
-    const std::size_t end = std::min(text.find(',', pos), text.size());
-    const std::string item = text.substr(pos, end - pos);
-    char* stop = nullptr;
-    const double d = std::strtod(item.c_str(), &stop);
-    if (item.empty() || *stop != '\0' || !std::isfinite(d))
-      throw Error(what + " = '" + text + "': item '" + item + "' is not a finite number");
-    v.push_back(d);
-    pos = end + 1;
-  }
-  return v;
-}
-
-}  // namespace
 
 int run_simulate(const std::vector<std::string>& args) {
   po::options_description opts("dfcont simulate CASE [options]");
@@ -62,7 +43,7 @@ int run_simulate(const std::vector<std::string>& args) {
   const int n = m.n();
   Eigen::VectorXd q = Eigen::VectorXd::Zero(n), v = Eigen::VectorXd::Zero(n);
   if (vm.count("y0")) {
-    const auto y0 = parse_list(y0_text, "--y0");
+    const auto y0 = io::parse_number_list(y0_text, "--y0");
     if (static_cast<int>(y0.size()) != n && static_cast<int>(y0.size()) != 2 * n)
       throw Error("--y0 has " + std::to_string(y0.size()) + " values; model '" + m.name() + "' needs " +
                   std::to_string(n) + " positions (or " + std::to_string(2 * n) + " with velocities)");

@@ -131,24 +131,40 @@ bool CaseConfig::flag(const std::string& key, std::optional<bool> def) {
   throw Error(where() + ": key '" + key + "' = '" + *v + "' must be true or false");
 }
 
-std::vector<double> CaseConfig::list(const std::string& key, std::optional<std::vector<double>> def) {
-  const auto v = lookup(key);
-  if (!v) {
-    if (def) return *def;
-    throw Error(where() + ": missing key '" + key + "'");
-  }
+std::vector<double> parse_number_list(const std::string& text, const std::string& what) {
   std::vector<double> out;
-  std::stringstream ss(*v);
+  std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
     char* end = nullptr;
     const double d = std::strtod(item.c_str(), &end);
     while (end && *end == ' ') ++end;
     if (item.find_first_not_of(' ') == std::string::npos || *end != '\0' || !std::isfinite(d))
-      throw Error(where() + ": key '" + key + "' = '" + *v + "': item '" + item + "' is not a finite number");
+      throw Error(what + " = '" + text + "': item '" + item + "' is not a finite number");
     out.push_back(d);
   }
+  if (out.empty() || (!text.empty() && text.back() == ','))
+    throw Error(what + " = '" + text + "': an empty item is not a number");
   return out;
+}
+
+std::vector<double> CaseConfig::list(const std::string& key, std::optional<std::vector<double>> def) {
+  const auto v = lookup(key);
+  if (!v) {
+    if (def) return *def;
+    throw Error(where() + ": missing key '" + key + "'");
+  }
+  return parse_number_list(*v, where() + ": key '" + key + "'");
+}
+
+std::string CaseConfig::choice(const std::string& key, const std::vector<std::string>& allowed,
+                               std::optional<std::string> def) {
+  const std::string v = text(key, def);
+  if (std::find(allowed.begin(), allowed.end(), v) != allowed.end()) return v;
+  std::string set;
+  for (std::size_t i = 0; i < allowed.size(); ++i)
+    set += (i == 0 ? "" : i + 1 == allowed.size() ? " or " : ", ") + allowed[i];
+  throw Error(where() + ": key '" + key + "' = '" + v + "' must be " + set);
 }
 
 std::vector<std::string> CaseConfig::sections(const std::string& prefix) const {

@@ -11,6 +11,9 @@
 
 namespace dfcont::io {
 
+// "1, 2.5, 3" -> numbers; an empty, non-numeric or non-finite item is an error naming `what`.
+std::vector<double> parse_number_list(const std::string& text, const std::string& what);
+
 class CaseConfig {
  public:
   // `path` may be empty (overrides only). Errors name the file, key and value.
@@ -25,6 +28,9 @@ class CaseConfig {
   std::string text(const std::string& key, std::optional<std::string> def = std::nullopt);
   bool flag(const std::string& key, std::optional<bool> def = std::nullopt);
   std::vector<double> list(const std::string& key, std::optional<std::vector<double>> def = std::nullopt);
+  // A word from a fixed set; anything else is an error naming the file, key, value and the set.
+  std::string choice(const std::string& key, const std::vector<std::string>& allowed,
+                     std::optional<std::string> def = std::nullopt);
   // Section names starting with prefix, in file order ("element." -> "element.flange", ...).
   std::vector<std::string> sections(const std::string& prefix) const;
   // Takes every key of a section: key -> value.
