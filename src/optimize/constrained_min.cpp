@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "dfcont/error.hpp"
+#include "dfcont/numerics/differences.hpp"
 
 namespace dfcont::optimize {
 
@@ -92,15 +93,15 @@ class Nlp : public Ipopt::TNLP {
     // The objective is linear: H = sum_j lambda_j F_j'' = d/dy (J^T lambda), by central differences.
     const VectorXd y0 = map(n, y);
     const Eigen::Map<const VectorXd> lam(lambda, m);
-    MatrixXd H(n, n), Jp, Jm;
-    for (Index i = 0; i < n; ++i) {
-      const double h = 1e-7 * std::max(1.0, std::fabs(y0(i)));
-      VectorXd yp = y0, ym = y0;
-      yp(i) += h;
-      ym(i) -= h;
-      if (!jac(yp, Jp) || !jac(ym, Jm)) return false;
-      H.col(i) = (Jp - Jm).transpose() * lam / (2.0 * h);
-    }
+    auto grad = [&](const VectorXd& yy, VectorXd& g) {
+      MatrixXd J;
+      if (!jac(yy, J)) return false;
+      g = J.transpose() * lam;
+      return true;
+    };
+    MatrixXd H;
+    if (!numerics::central_jacobian(grad, y0, [&](Eigen::Index i) { return 1e-7 * std::max(1.0, std::fabs(y0(i))); }, H))
+      return false;
     H = 0.5 * (H + H.transpose());
     for (Index i = 0, k = 0; i < n; ++i)
       for (Index j = 0; j <= i; ++j, ++k) v[k] = H(i, j);
@@ -132,16 +133,8 @@ class Nlp : public Ipopt::TNLP {
       J = J * s_.asDiagonal();
       return J.allFinite();
     }
-    VectorXd Fp, Fm;
-    for (int i = 0; i < n; ++i) {
-      const double h = 1e-6 * std::max(1.0, std::fabs(y(i)));
-      VectorXd yp = y, ym = y;
-      yp(i) += h;
-      ym(i) -= h;
-      if (!F_at(yp, Fp) || !F_at(ym, Fm)) return false;
-      J.col(i) = (Fp - Fm) / (2.0 * h);
-    }
-    return true;
+    return numerics::central_jacobian([&](const VectorXd& yy, VectorXd& F) { return F_at(yy, F); }, y,
+                                      [&](Eigen::Index i) { return 1e-6 * std::max(1.0, std::fabs(y(i))); }, J);
   }
 
   const continuation::Problem& p_;

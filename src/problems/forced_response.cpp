@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "dfcont/error.hpp"
+#include "dfcont/numerics/differences.hpp"
 
 namespace dfcont::problems {
 
@@ -178,18 +179,8 @@ void FoldCurve::residual(const VectorXd& x, VectorXd& F) const {
 }
 
 bool FoldCurve::jacobian(const VectorXd& x, MatrixXd& J) const {
-  J.resize(dim() - 1, dim());
-  VectorXd Fp, Fm;
-  for (int j = 0; j < dim(); ++j) {
-    const double h = 1e-5 * scale_(j);
-    VectorXd xp = x, xm = x;
-    xp(j) += h;
-    xm(j) -= h;
-    residual(xp, Fp);
-    residual(xm, Fm);
-    J.col(j) = (Fp - Fm) / (2.0 * h);
-  }
-  return true;
+  return numerics::central_jacobian([&](const VectorXd& xx, VectorXd& F) { residual(xx, F); return true; }, x,
+                                    [&](Eigen::Index j) { return 1e-5 * scale_(j); }, J);
 }
 
 std::string FoldCurve::invalid(const VectorXd& x) const {
