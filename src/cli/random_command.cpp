@@ -86,7 +86,7 @@ int run_random(const std::vector<std::string>& args) {
   for (const auto& e : m.elements) head.push_back("S_input_" + e.element->name());
   io::Csv csv(head, {"dfcont random: one-sided PSDs in (unit)^2/(rad/s), omega in rad/s; model " + m.name() +
                          "; units: " + m.units()});
-  io::SvgPlot plot("Response PSD: " + m.name(), "frequency (rad/s)", "log10 PSD of the DOFs (one-sided)");
+  io::SvgPlot plot("Response PSD: " + m.name(), "log10 frequency (rad/s)", "log10 PSD of the DOFs (one-sided)");
   std::vector<io::Series> ser(static_cast<std::size_t>(m.n()));
   for (int j = 0; j < m.n(); ++j)
     ser[static_cast<std::size_t>(j)].label = m.dofs()[static_cast<std::size_t>(j)],
@@ -96,7 +96,7 @@ int run_random(const std::vector<std::string>& args) {
     for (int k = 0; k < r.psd.cols(); ++k) row.push_back(r.psd(static_cast<int>(i), k));
     csv.row(row);
     for (int j = 0; j < m.n(); ++j)
-      ser[static_cast<std::size_t>(j)].x.push_back(r.psd_w[i]),
+      ser[static_cast<std::size_t>(j)].x.push_back(std::log10(r.psd_w[i])),
           ser[static_cast<std::size_t>(j)].y.push_back(std::log10(std::max(r.psd(static_cast<int>(i), j), 1e-300)));
   }
   for (auto& s : ser) plot.add(s);
