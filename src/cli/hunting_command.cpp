@@ -96,7 +96,7 @@ int run_hunting(const std::vector<std::string>& args) {
   const po::variables_map vm = parse_args(args, opts, "case", case_path);
   if (vm.count("help")) {
     std::cout << opts << "\nWrites DIR/branch.csv, DIR/summary.json and DIR/locus.svg.\n"
-                         "Example: dfcont hunting cases/wheelset_deadband.ini --set V_max=250\n";
+                         "Example: dfcont hunting cases/wheelset_deadband.ini --set p_max=250\n";
     return 0;
   }
   if (case_path.empty()) throw Error("no CASE file given (see dfcont hunting --help)");
