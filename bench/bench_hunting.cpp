@@ -22,10 +22,10 @@ static void BM_HuntingLocusContinuation(benchmark::State& st) {
   int evals = 0, newton = 0;
   for (auto _ : st) {
     const auto r = analysis::trace_hunting(s.model, s.options);
-    points = r.points.size();
-    evals = r.residual_evals;
-    newton = r.newton_total;
-    benchmark::DoNotOptimize(r.nonlinear_critical);
+    points = r.points().size();
+    evals = newton = 0;
+    for (const auto& b : r.branches) evals += b.residual_evals, newton += b.newton;
+    benchmark::DoNotOptimize(r.number("nonlinear_critical_speed"));
   }
   st.counters["points"] = static_cast<double>(points);
   st.counters["us_per_point"] = benchmark::Counter(static_cast<double>(points) * st.iterations() * 1e-6,

@@ -10,14 +10,15 @@ TEST(Baselines, LimcyPatternSearchLandsOnTheContinuedBranch) {
   auto L = analysis::load_hunting_case(std::string(DFCONT_SOURCE_DIR) + "/cases/wheelset_deadband.ini");
   L.options.quiet = true;
   const auto r = analysis::trace_hunting(L.model, L.options);
+  const auto P = test::points(r, "V");
   int checked = 0;
-  for (std::size_t i = 0; i < r.points.size(); i += 9) {
-    const auto& pt = r.points[i];
+  for (std::size_t i = 0; i < P.size(); i += 9) {
+    const auto& pt = P[i];
     if (pt.A > 0.1) continue;
-    const double B = std::abs(pt.X(1));
-    const auto s = baselines::limcy(L.model, 0, pt.A, 1.03 * pt.p, 0.97 * pt.w, {pt.A, 1.1 * B});
+    const double B = r.points()[i]->values[r.column("amp_psi_w")];
+    const auto s = baselines::limcy(L.model, 0, pt.A, 1.03 * pt.x, 0.97 * pt.w, {pt.A, 1.1 * B});
     ASSERT_TRUE(s.ok) << "A = " << pt.A << ": " << s.why;
-    EXPECT_TRUE(test::near_rel(s.p, pt.p, 1e-6)) << "A = " << pt.A;
+    EXPECT_TRUE(test::near_rel(s.p, pt.x, 1e-6)) << "A = " << pt.A;
     EXPECT_TRUE(test::near_rel(s.w, pt.w, 1e-6)) << "A = " << pt.A;
     EXPECT_TRUE(test::near_rel(s.amplitudes[1], B, 1e-5)) << "A = " << pt.A;
     ++checked;

@@ -86,15 +86,18 @@ TEST(Cli, HuntingWritesBranchSummaryAndPlot) {
   ASSERT_EQ(run("hunting " + std::string(DFCONT_SOURCE_DIR) + "/cases/wheelset_deadband.ini --quiet --out " +
                 out.string()),
             0);
-  const auto t = dfcont::io::read_table((out / "branch.csv").string());
+  const auto t = dfcont::io::read_table((out / "branch.csv").string(), {"label"});
   EXPECT_GT(t.column("V").size(), 50u);
-  for (const char* c : {"branch", "point", "amplitude", "frequency_hz", "amp_y_w", "phase_deg_psi_w", "stable", "residual"})
+  EXPECT_NE(std::count(t.text_column("label").begin(), t.text_column("label").end(), "fold"), 0);
+  for (const char* c : {"branch", "point", "label", "amplitude", "frequency_hz", "amp_y_w", "phase_deg_psi_w", "stable",
+                        "unstable", "re_lambda_plus", "residual", "converged"})
     EXPECT_NO_THROW(t.column(c)) << c;
   std::ifstream js(out / "summary.json");
   std::stringstream ss;
   ss << js.rdbuf();
   for (const char* k : {"\"linear_critical_speed\"", "\"linear_frequency\"", "\"nonlinear_critical_speed\"",
-                        "\"folds\"", "\"branches\"", "\"stop_reason\"", "\"units\""})
+                        "\"special_points\"", "\"fold\"", "\"stability_change\"", "\"branches\"", "\"stop_reason\"",
+                        "\"start_stop_reason\"", "\"units\""})
     EXPECT_NE(ss.str().find(k), std::string::npos) << k;
   EXPECT_GT(fs::file_size(out / "locus.svg"), 2000u);
   std::string err;
@@ -135,14 +138,20 @@ TEST(Cli, ForcedWritesBranchSummaryPlotAndFoldCurve) {
   std::ifstream js(out / "summary.json");
   std::stringstream ss;
   ss << js.rdbuf();
-  for (const char* k : {"\"folds\"", "\"jump_up\"", "\"jump_down\"", "\"peak\"", "\"branches\"", "\"stop_reason\"",
-                        "\"units\"", "\"hysteresis\""})
+  for (const char* k : {"\"special_points\"", "\"jump_up\"", "\"jump_down\"", "\"jumps_to_amplitude\"",
+                        "\"peak_amplitude\"", "\"branches\"", "\"stop_reason\"", "\"units\"", "\"hysteresis_from\""})
     EXPECT_NE(ss.str().find(k), std::string::npos) << k;
-  const auto t = dfcont::io::read_table((out / "branch.csv").string());
+  const auto t = dfcont::io::read_table((out / "branch.csv").string(), {"label"});
   EXPECT_GT(t.column("omega").size(), 100u);
   EXPECT_GT(fs::file_size(out / "response.svg"), 2000u);
   ASSERT_EQ(run("forced " + c + " --two-parameter --quiet --out " + out.string()), 0);
-  EXPECT_GT(dfcont::io::read_table((out / "folds.csv").string()).column("omega").size(), 20u);
+  EXPECT_GT(dfcont::io::read_table((out / "folds.csv").string(), {"label"}).column("omega").size(), 20u);
+  {
+    std::ifstream fj(out / "summary.json");
+    std::stringstream fs2;
+    fs2 << fj.rdbuf();
+    EXPECT_NE(fs2.str().find("\"cusp_frequency\""), std::string::npos);
+  }
   EXPECT_GT(fs::file_size(out / "folds.svg"), 1000u);
   std::string err;
   EXPECT_EQ(run("forced " + c + " --sweep sideways", &err), 2);
@@ -188,9 +197,10 @@ TEST(Cli, RandomWritesSummaryAndPsd) {
   std::ifstream js(out / "summary.json");
   std::stringstream ss;
   ss << js.rdbuf();
-  for (const char* k : {"\"rms\"", "\"iterations\"", "\"converged\"", "\"units\"", "\"lyapunov\"", "\"frequency_domain\""})
+  for (const char* k : {"\"rms_x\"", "\"frequency_domain_iterations\"", "\"frequency_domain_converged\"", "\"units\"",
+                        "\"lyapunov_sigma_spring\"", "\"frequency_domain_sigma_spring\""})
     EXPECT_NE(ss.str().find(k), std::string::npos) << k;
-  const auto t = dfcont::io::read_table((out / "psd.csv").string());
+  const auto t = dfcont::io::read_table((out / "psd.csv").string(), {"label"});
   EXPECT_EQ(t.column("omega").size(), 400u);
   EXPECT_GT(fs::file_size(out / "psd.svg"), 2000u);
   std::string err;

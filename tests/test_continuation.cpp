@@ -1,10 +1,11 @@
 // The generic continuation core on problems with closed-form answers.
 #include <cmath>
 
-#include "dfcont/continuation/continuation.hpp"
+#include "dfcont/core/continuation.hpp"
+#include "dfcont/core/fold_problem.hpp"
 #include "test_util.hpp"
 
-using namespace dfcont::continuation;
+using namespace dfcont::core;
 
 namespace {
 // Circle x^2 + y^2 = r^2: folds in x at (+-r, 0).
@@ -15,6 +16,17 @@ struct Circle : Problem {
     F.resize(1);
     F(0) = x(0) * x(0) + x(1) * x(1) - r * r;
   }
+  std::vector<std::string> parameters() const override { return {"r"}; }
+  double parameter(const std::string& n) const override { return n == "r" ? r : Problem::parameter(n); }
+  void set_parameter(const std::string& n, double v) override {
+    parameter(n);
+    r = v;
+  }
+};
+// A made-up stability: one eigenvalue equal to x, so stability changes where x crosses 0.
+struct SignOfX : Stability {
+  std::string name() const override { return "sign of x"; }
+  Spectrum operator()(const VectorXd& x) const override { return eigenvalue_spectrum({cplx(x(0), 0.0)}); }
 };
 // Residual that is never zero near the start: the corrector must fail and say so.
 struct NoRoot : Problem {
@@ -29,7 +41,7 @@ struct NoRoot : Problem {
 TEST(Continuation, CircleFoldsAndLoopClosure) {
   Circle c;
   Options o;
-  o.fold_index = 1;  // folds where the tangent's y component changes sign: (0, +-r)
+  o.monitors = {fold_monitor(1, "y")};  // folds where the tangent's y component changes sign: (0, +-r)
   o.h0 = 0.1;
   o.hmax = 0.3;
   o.max_points = 1000;
@@ -40,7 +52,7 @@ TEST(Continuation, CircleFoldsAndLoopClosure) {
   EXPECT_NE(b.stop_reason.find("closed"), std::string::npos) << b.stop_reason;
   int folds = 0;
   for (const auto& s : b.specials) {
-    if (s.kind != "fold") continue;
+    if (s.kind != SpecialKind::fold) continue;
     ++folds;
     EXPECT_NEAR(std::fabs(s.point.x(1)), 2.0, 1e-9);  // closed form: y = +-r at x = 0
     EXPECT_NEAR(s.point.x(0), 0.0, 1e-8);
@@ -52,8 +64,7 @@ TEST(Continuation, CircleFoldsAndLoopClosure) {
 TEST(Continuation, BoundsAndEvents) {
   Circle c;
   Options o;
-  o.bounds = {{0, -1.0, 10.0, "x"}};
-  o.events = {{"y=1", [](const VectorXd& x) { return x(1) - 1.0; }, false}};
+  o.monitors = {event_monitor("y=1", [](const VectorXd& x) { return x(1) - 1.0; }), bound_monitor(0, -1.0, 10.0, "x")};
   VectorXd x0(2), dir(2);
   x0 << 2.0, 0.0;
   dir << 0.0, 1.0;
@@ -62,7 +73,7 @@ TEST(Continuation, BoundsAndEvents) {
   EXPECT_NEAR(b.points.back().x(0), -1.0, 1e-9);
   bool event = false;
   for (const auto& s : b.specials)
-    if (s.kind == "event:y=1") {
+    if (s.kind == SpecialKind::event && s.name == "y=1") {
       event = true;
       EXPECT_NEAR(s.point.x(1), 1.0, 1e-9);
       EXPECT_NEAR(s.point.x(0), std::sqrt(3.0), 1e-9);
@@ -76,4 +87,85 @@ TEST(Continuation, FailureIsReportedNotHidden) {
   const Branch b = trace(p, x0, VectorXd::Zero(2), Options{}, 0);
   EXPECT_TRUE(b.points.empty());
   EXPECT_NE(b.stop_reason.find("did not converge"), std::string::npos) << b.stop_reason;
+}
+
+TEST(Continuation, StabilityChangesAreLocatedLikeFolds) {
+  // Closed form: the made-up eigenvalue x changes sign at x = 0, i.e. at (0, +-r) on the circle.
+  Circle c;
+  SignOfX st;
+  Options o;
+  o.stability = &st;
+  o.monitors = {stability_monitor()};
+  o.max_points = 1000;
+  VectorXd x0(2), dir(2);
+  x0 << 2.0, 0.0;
+  dir << 0.0, 1.0;
+  const Branch b = trace(c, x0, dir, o, 0);
+  int changes = 0;
+  for (const auto& s : b.specials) {
+    ASSERT_EQ(s.kind, SpecialKind::stability_change);
+    EXPECT_NEAR(s.point.x(0), 0.0, 1e-10);
+    EXPECT_NEAR(std::fabs(s.point.x(1)), 2.0, 1e-9);
+    ++changes;
+  }
+  EXPECT_EQ(changes, 2);
+  for (const auto& p : b.points) EXPECT_EQ(p.spectrum.unstable, p.x(0) >= 0.0 ? 1 : 0);
+}
+
+TEST(Continuation, BothWaysMergesAlongTheDirection) {
+  // From (2, 0) up and down the circle to the bound y = +-1: one branch ordered in y.
+  Circle c;
+  Options o;
+  o.monitors = {bound_monitor(1, -1.0, 1.0, "y")};
+  VectorXd x0(2), dir(2);
+  x0 << 2.0, 0.0;
+  dir << 0.0, 1.0;
+  const Branch b = trace_both_ways(c, x0, dir, o, 0);
+  ASSERT_GT(b.points.size(), 4u);
+  EXPECT_NEAR(b.points.front().x(1), -1.0, 1e-9);
+  EXPECT_NEAR(b.points.back().x(1), 1.0, 1e-9);
+  EXPECT_NEAR(b.points[b.start].x(1), 0.0, 1e-12);
+  for (std::size_t i = 1; i < b.points.size(); ++i) EXPECT_GT(b.points[i].x(1), b.points[i - 1].x(1));
+  EXPECT_NE(b.stop_reason.find("y = 1"), std::string::npos) << b.stop_reason;
+  EXPECT_NE(b.start_stop_reason.find("y = -1"), std::string::npos) << b.start_stop_reason;
+}
+
+TEST(Continuation, FoldProblemFollowsTheFoldInASecondParameter) {
+  // Closed form: the circle x^2 + y^2 = r^2 folds in x at (r, 0); continued in r, x = r and y = 0.
+  Circle c;
+  FoldProblem fp(c, 0, "r");
+  VectorXd x0(3);
+  x0 << 2.0, 0.0, 2.0;
+  fp.set_reference(x0);
+  Options o;
+  o.monitors = {bound_monitor(2, 1.0, 3.0, "r")};
+  VectorXd dir = VectorXd::Unit(3, 2);
+  const Branch b = trace_both_ways(fp, x0, dir, o, 2);
+  ASSERT_GT(b.points.size(), 5u);
+  for (const auto& p : b.points) {
+    EXPECT_NEAR(p.x(0), p.x(2), 1e-9);
+    EXPECT_NEAR(p.x(1), 0.0, 1e-9);
+  }
+  EXPECT_NEAR(b.points.front().x(2), 1.0, 1e-9);
+  EXPECT_NEAR(b.points.back().x(2), 3.0, 1e-9);
+}
+
+TEST(Continuation, BadStepOptionsAndFailedCorrectionsAreErrorsNotCrashes) {
+  // Issue 17, defect 1: correct() scaled the empty vector of a failed Newton (a segfault).
+  NoRoot p;
+  const Correction c = correct(p, VectorXd::Zero(2), 0, Options{});
+  EXPECT_FALSE(c.ok);
+  EXPECT_EQ(c.x.size(), 0);
+  // Defect 2: h0 <= 0, hmax < h0 or an unbounded point budget gave copies of one point.
+  Circle circle;
+  VectorXd x0(2);
+  x0 << 2.0, 0.0;
+  for (auto bad : {std::pair<const char*, double>{"h0", 0.0}, {"h0", -1.0}, {"hmax", 1e-3}, {"max_points", 1e9}}) {
+    Options o;
+    if (std::string(bad.first) == "h0") o.h0 = bad.second;
+    if (std::string(bad.first) == "hmax") o.hmax = bad.second;
+    if (std::string(bad.first) == "max_points") o.max_points = static_cast<int>(std::min(bad.second, 2e9));
+    EXPECT_TRUE(dfcont::test::throws_with([&] { trace(circle, x0, VectorXd::Zero(2), o, 0); }, {bad.first}))
+        << bad.first;
+  }
 }

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <tuple>
 
 #include "dfcont/analysis/hunting.hpp"
 #include "dfcont/models/builtin_models.hpp"
@@ -26,13 +27,14 @@ TEST(Hunting, RayleighAmplitudeAndFrequencyForEveryZeta) {
   for (double alpha : {1.0, 0.5}) {
     auto L = load("rayleigh.ini", {"alpha=" + fmt(alpha), "A_start=1.3"});
     const auto r = analysis::trace_hunting(L.model, L.options);
-    ASSERT_GT(r.points.size(), 20u);
-    for (const auto& p : r.points) {
-      EXPECT_NEAR(p.w, 1.0, 1e-10) << p.p;
-      EXPECT_TRUE(test::near_rel(p.A * p.w, std::sqrt(4.0 / (3.0 * alpha)), 1e-10)) << p.p;
-      EXPECT_TRUE(p.stability.stable) << p.p;  // stable cycle (df-reference.md section 14)
+    const auto pts = test::points(r, "zeta");
+    ASSERT_GT(pts.size(), 20u);
+    for (const auto& p : pts) {
+      EXPECT_NEAR(p.w, 1.0, 1e-10) << p.x;
+      EXPECT_TRUE(test::near_rel(p.A * p.w, std::sqrt(4.0 / (3.0 * alpha)), 1e-10)) << p.x;
+      EXPECT_TRUE(p.stable) << p.x;  // stable cycle (df-reference.md section 14)
     }
-    EXPECT_NEAR(r.points.front().p, 0.1, 1e-12);
+    EXPECT_NEAR(r.value(r.branches[0].start_row, "zeta"), 0.1, 1e-12);  // the start (traced both ways)
   }
 }
 
@@ -76,11 +78,13 @@ TEST(Hunting, WheelsetLinearCriticalSpeedTable21) {
 TEST(Hunting, WheelsetLocusFoldsAndStabilityChangeTogether) {
   for (const char* name : {"wheelset_deadband.ini", "wheelset_deadband_sec422.ini", "wheelset_geometry.ini"}) {
     auto L = load(name);
-    const auto r = analysis::trace_hunting(L.model, L.options);
-    ASSERT_TRUE(r.any) << name;
-    ASSERT_FALSE(r.folds.empty()) << name;
+    const auto rec = analysis::trace_hunting(L.model, L.options);
+    const auto pts = test::points(rec, "V");
+    const auto folds = test::specials(rec, "V", {core::SpecialKind::fold});
+    ASSERT_TRUE(rec.result("nonlinear_critical_speed")->value) << name;
+    ASSERT_FALSE(folds.empty()) << name;
     double amax = 0;
-    for (const auto& p : r.points) {
+    for (const auto& p : pts) {
       EXPECT_LE(p.residual, 1e-12) << name;  // every reported point converged
       amax = std::max(amax, p.A);
     }
@@ -88,26 +92,35 @@ TEST(Hunting, WheelsetLocusFoldsAndStabilityChangeTogether) {
     // Stability flips exactly where a fold in speed lies: every flip between consecutive points
     // brackets a located fold, and every fold is bracketed by a flip.
     int flips = 0;
-    for (std::size_t i = 1; i < r.points.size(); ++i) {
-      const auto &a = r.points[i - 1], &b = r.points[i];
-      if (a.branch != b.branch || a.stability.stable == b.stability.stable) continue;
+    for (std::size_t i = 1; i < pts.size(); ++i) {
+      const auto &a = pts[i - 1], &b = pts[i];
+      if (a.branch != b.branch || a.stable == b.stable) continue;
       ++flips;
       bool bracketed = false;
-      for (const auto& f : r.folds)
+      for (const auto& f : folds)
         bracketed = bracketed || (f.A >= std::min(a.A, b.A) - 1e-12 && f.A <= std::max(a.A, b.A) + 1e-12);
-      EXPECT_TRUE(bracketed) << name << ": stability flips between V = " << a.p << " and " << b.p << " without a fold";
+      EXPECT_TRUE(bracketed) << name << ": stability flips between V = " << a.x << " and " << b.x << " without a fold";
     }
-    EXPECT_EQ(flips, static_cast<int>(r.folds.size())) << name;
+    EXPECT_EQ(flips, static_cast<int>(folds.size())) << name;
+    // The core locates each change of the Table 4-1 verdict on the branch. The rule perturbs the
+    // amplitude by +-xi, so its verdict turns within that band of the fold, not at the fold itself.
+    const auto changes = test::specials(rec, "V", {core::SpecialKind::stability_change});
+    ASSERT_GE(changes.size(), folds.size()) << name;
+    for (const auto& f : folds) {
+      double gap = 1e300;
+      for (const auto& c : changes) gap = std::min(gap, std::fabs(c.A - f.A));
+      EXPECT_LE(gap, 2.0 * L.options.xi * f.A) << name << ": no stability change within the Table 4-1 band of the fold";
+    }
     // Hunting form of the rule (df-reference.md section 14): stable cycles have dA/dV > 0.
-    for (std::size_t i = 1; i < r.points.size(); ++i) {
-      const auto &a = r.points[i - 1], &b = r.points[i];
-      if (a.branch != b.branch || a.stability.stable != b.stability.stable) continue;
-      const double slope = (b.A - a.A) * (b.p - a.p);
-      if (std::fabs(b.p - a.p) > 1e-6 * b.p) {
-        EXPECT_EQ(slope > 0, b.stability.stable) << name << " at " << b.p;
+    for (std::size_t i = 1; i < pts.size(); ++i) {
+      const auto &a = pts[i - 1], &b = pts[i];
+      if (a.branch != b.branch || a.stable != b.stable) continue;
+      const double slope = (b.A - a.A) * (b.x - a.x);
+      if (std::fabs(b.x - a.x) > 1e-6 * b.x) {
+        EXPECT_EQ(slope > 0, b.stable) << name << " at " << b.x;
       }
     }
-    EXPECT_GE(r.nonlinear_critical, 20.0);
+    EXPECT_GE(rec.number("nonlinear_critical_speed"), 20.0);
   }
 }
 
@@ -126,27 +139,29 @@ TEST(Hunting, EigenMethodLiesOnTheContinuationBranch) {
   // Two independent solvers of the same DF equations: the seed's eigenvalue iteration at fixed
   // amplitudes and pseudo-arclength continuation must give the same locus V(A).
   auto L = load("wheelset_deadband.ini", {"A_max=0.06"});
-  const auto cont = analysis::trace_hunting(L.model, L.options);
-  const auto eig = analysis::eigen_hunting(L.model, L.options, 26);
-  ASSERT_EQ(eig.points.size(), 26u);
-  std::vector<const analysis::LocusPoint*> up;  // branch 0: amplitude increases monotonically
-  for (const auto& p : cont.points)
-    if (p.branch == 0) up.push_back(&p);
-  for (const auto& e : eig.points) {
+  const auto cont_r = analysis::trace_hunting(L.model, L.options);
+  const auto eig_r = analysis::eigen_hunting(L.model, L.options, 26);
+  const auto cont = test::points(cont_r, "V"), eig = test::points(eig_r, "V");
+  ASSERT_EQ(eig.size(), 26u);
+  std::vector<const test::RowView*> up;  // from the start upwards: amplitude increases monotonically
+  for (const auto& p : cont)
+    if (p.A >= cont_r.value(cont_r.branches[0].start_row, "amplitude") && (up.empty() || p.A > up.back()->A)) up.push_back(&p);
+  for (const auto& e : eig) {
     EXPECT_LE(e.residual, 1e-8);
     for (std::size_t i = 1; i < up.size(); ++i) {
       if (!(up[i - 1]->A <= e.A && e.A <= up[i]->A)) continue;
       const double t = (e.A - up[i - 1]->A) / (up[i]->A - up[i - 1]->A);
-      const double v = up[i - 1]->p + t * (up[i]->p - up[i - 1]->p);
-      EXPECT_NEAR(e.p, v, 2e-3 * v + 0.02 * std::fabs(up[i]->p - up[i - 1]->p)) << "A = " << e.A;
-      if (up[i]->stability.stable == up[i - 1]->stability.stable) {
-        EXPECT_EQ(e.stability.stable, up[i]->stability.stable) << "A = " << e.A;
+      const double v = up[i - 1]->x + t * (up[i]->x - up[i - 1]->x);
+      EXPECT_NEAR(e.x, v, 2e-3 * v + 0.02 * std::fabs(up[i]->x - up[i - 1]->x)) << "A = " << e.A;
+      if (up[i]->stable == up[i - 1]->stable) {
+        EXPECT_EQ(e.stable, up[i]->stable) << "A = " << e.A;
       }
       break;
     }
   }
-  ASSERT_EQ(eig.folds.size(), 1u);
-  EXPECT_NEAR(eig.folds[0].p, cont.folds.at(0).p, 1.0);  // within the amplitude-grid resolution
+  const auto ef = test::specials(eig_r, "V", {core::SpecialKind::fold});
+  ASSERT_EQ(ef.size(), 1u);
+  EXPECT_NEAR(ef[0].x, test::specials(cont_r, "V", {core::SpecialKind::fold}).at(0).x, 1.0);  // within the grid resolution
 }
 
 TEST(Hunting, IpoptCriticalSpeedIsTheLowestFold) {
@@ -159,10 +174,11 @@ TEST(Hunting, IpoptCriticalSpeedIsTheLowestFold) {
     ASSERT_TRUE(c.ok) << name << ": " << c.status;
     EXPECT_FALSE(c.at_amplitude_bound) << name;
     EXPECT_LE(c.residual, 1e-10) << name;
-    EXPECT_TRUE(test::near_rel(c.p, traced.nonlinear_critical, 1e-7)) << name;
+    const double crit = traced.number("nonlinear_critical_speed");
+    EXPECT_TRUE(test::near_rel(c.p, crit, 1e-7)) << name;
     double A_fold = 0.0;
-    for (const auto& f : traced.folds)
-      if (f.p == traced.nonlinear_critical) A_fold = f.A;
+    for (const auto& f : test::specials(traced, "V", {core::SpecialKind::fold}))
+      if (f.x == crit) A_fold = f.A;
     EXPECT_TRUE(test::near_rel(c.A, A_fold, 1e-3)) << name;
   }
 }
@@ -174,9 +190,10 @@ TEST(Hunting, AnalyticJacobianMatchesDifferences) {
     auto L = load(name);
     const auto r = analysis::trace_hunting(L.model, L.options);
     problems::LimitCycle lc(L.model, L.options.ref_dof);
-    ASSERT_GT(r.points.size(), 10u) << name;
-    for (std::size_t i = 0; i < r.points.size(); i += r.points.size() / 7) {
-      const VectorXd& x = r.points[i].x;
+    const auto pts = r.points();
+    ASSERT_GT(pts.size(), 10u) << name;
+    for (std::size_t i = 0; i < pts.size(); i += pts.size() / 7) {
+      const VectorXd& x = pts[i]->x;
       lc.set_reference(x);
       Eigen::MatrixXd J, Jfd(lc.dim() - 1, lc.dim());
       ASSERT_TRUE(lc.jacobian(x, J));
@@ -195,4 +212,33 @@ TEST(Hunting, AnalyticJacobianMatchesDifferences) {
       EXPECT_LT(err, 1e-5 * std::max(1.0, (Jfd * s.asDiagonal()).cwiseAbs().maxCoeff())) << name << " point " << i;
     }
   }
+}
+
+TEST(Hunting, TwoParameterFoldCurveEqualsFoldsOfIndependentLoci) {
+  // Issue 10: the nonlinear critical speed continued in F0y and in psi0_deg by the fold-augmented
+  // problem. Independent check: at three values of the second parameter taken from the curve, a
+  // one-parameter locus is traced from a freshly built case (--set), and its lowest fold must
+  // equal the curve's speed there to 1e-8.
+  for (const auto& [name, lo, hi] : {std::tuple<std::string, double, double>{"F0y", 500.0, 1500.0},
+                                     {"psi0_deg", 0.2, 0.3}}) {
+    auto L = load("wheelset_deadband.ini");
+    const core::BranchRecord curve = analysis::hunting_fold_curve(L.model, L.options, name, lo, hi);
+    const auto pts = curve.points();
+    ASSERT_GT(pts.size(), 5u) << name << ": " << curve.branches[0].stop_reason;
+    EXPECT_NEAR(pts.front()->values[curve.column(name)], lo, 1e-9 * hi) << curve.branches[0].start_stop_reason;
+    EXPECT_NEAR(pts.back()->values[curve.column(name)], hi, 1e-9 * hi) << curve.branches[0].stop_reason;
+    for (std::size_t k : {std::size_t{1}, pts.size() / 2, pts.size() - 2}) {
+      const double q = pts[k]->values[curve.column(name)], v = pts[k]->values[curve.column("V")];
+      auto one = load("wheelset_deadband.ini", {"wheelset." + name + "=" + fmt(q)});
+      const core::BranchRecord locus = analysis::trace_hunting(one.model, one.options);
+      const core::Row* fold = analysis::lowest_fold(locus, one.model);
+      ASSERT_NE(fold, nullptr) << name << " = " << q;
+      EXPECT_TRUE(test::near_rel(fold->values[locus.column("V")], v, 1e-8)) << name << " = " << q;
+      EXPECT_TRUE(test::near_rel(fold->values[locus.column("amplitude")], pts[k]->values[curve.column("amplitude")], 1e-6))
+          << name << " = " << q;
+    }
+  }
+  auto L = load("wheelset_deadband.ini");
+  EXPECT_TRUE(test::throws_with([&] { analysis::hunting_fold_curve(L.model, L.options, "Kpsi", 0, 1); }, {"Kpsi", "K_psi"}));
+  EXPECT_TRUE(test::throws_with([&] { analysis::hunting_fold_curve(L.model, L.options, "F0y", 2000, 3000); }, {"range"}));
 }

@@ -62,10 +62,11 @@ TEST(MatrixModel, SameWheelsetAsTheBuiltInModel) {
   a.options.quiet = b.options.quiet = true;
   const auto ra = analysis::trace_hunting(a.model, a.options);
   const auto rb = analysis::trace_hunting(b.model, b.options);
-  EXPECT_TRUE(test::near_rel(ra.linear.p, 126.3, 5e-4));  // Table 2-1
-  ASSERT_EQ(ra.folds.size(), rb.folds.size());
-  for (std::size_t i = 0; i < ra.folds.size(); ++i) EXPECT_TRUE(test::near_rel(ra.folds[i].p, rb.folds[i].p, 1e-9));
-  EXPECT_TRUE(test::near_rel(ra.nonlinear_critical, rb.nonlinear_critical, 1e-9));
+  EXPECT_TRUE(test::near_rel(ra.number("linear_critical_speed"), 126.3, 5e-4));  // Table 2-1
+  const auto fa = test::specials(ra, "V", {core::SpecialKind::fold}), fb = test::specials(rb, "V", {core::SpecialKind::fold});
+  ASSERT_EQ(fa.size(), fb.size());
+  for (std::size_t i = 0; i < fa.size(); ++i) EXPECT_TRUE(test::near_rel(fa[i].x, fb[i].x, 1e-9));
+  EXPECT_TRUE(test::near_rel(ra.number("nonlinear_critical_speed"), rb.number("nonlinear_critical_speed"), 1e-9));
 }
 
 TEST(MatrixModel, RayleighInAnotherParameter) {
@@ -83,8 +84,9 @@ TEST(MatrixModel, RayleighInAnotherParameter) {
   o.p_start = 0.2;
   o.quiet = true;
   const auto r = analysis::trace_hunting(m, o);
-  ASSERT_GT(r.points.size(), 5u);
-  for (const auto& p : r.points) EXPECT_TRUE(test::near_rel(p.A * p.w, std::sqrt(4.0 / 1.5), 1e-10));
+  const auto P = test::points(r, "zeta");
+  ASSERT_GT(P.size(), 5u);
+  for (const auto& p : P) EXPECT_TRUE(test::near_rel(p.A * p.w, std::sqrt(4.0 / 1.5), 1e-10));
 }
 
 TEST(MatrixModel, BadInputNamesKeyAndValue) {

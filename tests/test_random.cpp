@@ -112,15 +112,16 @@ TEST(Random, ContinuationInSpeedMatchesPointSolves) {
   // solve of the model at that speed gives the same sigmas.
   auto c = load("wheelset_random.ini");
   const auto b = analysis::random_branch(c.model, *c.random, 30.0, 90.0);
-  ASSERT_GT(b.points.size(), 5u);
-  EXPECT_NEAR(b.points.front().p, 30.0, 1e-9);
-  EXPECT_NEAR(b.points.back().p, 90.0, 1e-9);
-  for (std::size_t i = 0; i < b.points.size(); i += b.points.size() / 3) {
+  const auto P = b.points();
+  ASSERT_GT(P.size(), 5u);
+  EXPECT_NEAR(P.front()->values[0], 30.0, 1e-9);
+  EXPECT_NEAR(P.back()->values[0], 90.0, 1e-9);
+  for (std::size_t i = 0; i < P.size(); i += P.size() / 3) {
     auto m = c.model;
-    m.set_parameter_value(b.points[i].p);
+    m.set_parameter_value(P[i]->values[0]);
     const auto r = analysis::random_response(m, *c.random);
     for (int j = 0; j < r.frequency.sigma.size(); ++j)
-      EXPECT_TRUE(test::near_rel(b.points[i].sigma(j), r.frequency.sigma(j), 1e-8)) << "V = " << b.points[i].p;
+      EXPECT_TRUE(test::near_rel(P[i]->values[1 + j], r.frequency.sigma(j), 1e-8)) << "V = " << P[i]->values[0];
   }
 }
 

@@ -7,6 +7,7 @@
 #include <map>
 #include <string>
 
+#include "dfcont/core/branch_record.hpp"
 #include "dfcont/elements/catalog.hpp"
 #include "dfcont/error.hpp"
 
@@ -46,6 +47,44 @@ template <class F>
     return ::testing::AssertionSuccess();
   }
   return ::testing::AssertionFailure() << "no dfcont::Error thrown";
+}
+
+// Rows of a branch record read by column name, for assertions: `x` is the record's parameter
+// (or frequency), `A` the amplitude column.
+struct RowView {
+  int branch = 0;
+  double x = 0.0, A = 0.0, w = 0.0, AR = 0.0, residual = 0.0;
+  bool stable = false;
+  Eigen::VectorXd unknowns;
+};
+inline RowView view(const core::BranchRecord& r, const core::Row& row, const std::string& x) {
+  auto v = [&](const char* c) { return row.values[static_cast<std::size_t>(r.column(c))]; };
+  RowView o;
+  o.branch = row.branch;
+  o.x = row.values[static_cast<std::size_t>(r.column(x))];
+  o.A = v("amplitude");
+  o.w = v("omega");
+  for (const auto& c : r.columns)
+    if (c.name == "input_amplitude") o.AR = v("input_amplitude");
+  o.residual = row.residual;
+  o.stable = row.spectrum.stable();
+  o.unknowns = row.x;
+  return o;
+}
+// Regular points (bound ends included), in branch order.
+inline std::vector<RowView> points(const core::BranchRecord& r, const std::string& x) {
+  std::vector<RowView> out;
+  for (const core::Row* row : r.points()) out.push_back(view(r, *row, x));
+  return out;
+}
+// Located special points of the given kinds.
+inline std::vector<RowView> specials(const core::BranchRecord& r, const std::string& x,
+                                     std::initializer_list<core::SpecialKind> kinds) {
+  std::vector<RowView> out;
+  for (const auto& s : r.specials)
+    for (auto k : kinds)
+      if (s.kind == k) out.push_back(view(r, r.rows[s.row], x));
+  return out;
 }
 
 }  // namespace dfcont::test

@@ -62,7 +62,7 @@ TEST(Validation, WheelsetRampDownConvergesToTheDfCriticalSpeed) {
   ASSERT_EQ(v.ramps.size(), 3u);
   EXPECT_LT(v.ramps[0].stop, v.ramps[1].stop);
   EXPECT_LT(v.ramps[1].stop, v.ramps[2].stop);
-  EXPECT_TRUE(test::near_rel(v.sim_critical, df.nonlinear_critical, 0.02)) << v.sim_critical;
+  EXPECT_TRUE(test::near_rel(v.sim_critical, df.number("nonlinear_critical_speed"), 0.02)) << v.sim_critical;
   for (const auto& p : v.points) EXPECT_TRUE(p.agree) << p.p;
 }
 

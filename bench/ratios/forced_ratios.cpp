@@ -35,14 +35,17 @@ void compare(const std::string& name, double AR) {
   auto fc = analysis::load_forced_case(std::string(DFCONT_SOURCE_DIR) + "/cases/" + name,
                                        {"forced.amplitude=" + std::to_string(AR)});
   fc.options.quiet = true;
-  analysis::ForcedResult r;
+  core::BranchRecord r;
   const double cms = best_ms(5, [&] { r = analysis::trace_forced(fc.model, fc.options); });
-  const double per = cms / static_cast<double>(r.points.size());
+  const std::size_t np = r.points().size();
+  const double per = cms / static_cast<double>(np);
+  const std::size_t nf = r.rows_of(core::SpecialKind::fold).size() + r.rows_of(core::SpecialKind::jump_up).size() +
+                         r.rows_of(core::SpecialKind::jump_down).size();
   std::printf("\n%s, A_R = %g: continuation %zu points, %zu folds, %.2f ms (%.1f us/point); %s\n", name.c_str(), AR,
-              r.points.size(), r.folds.size(), cms, 1e3 * per, r.branches.front().stop_reason.c_str());
+              np, nf, cms, 1e3 * per, r.branches.front().stop_reason.c_str());
   problems::ForcedResponse fr(fc.model, model::VectorXcd::Ones(fc.model.ni()), problems::Sweep::frequency, AR);
   std::vector<double> grid;
-  const int N = static_cast<int>(r.points.size());
+  const int N = static_cast<int>(np);
   for (int i = 0; i < N; ++i) grid.push_back(fc.options.w_min + (fc.options.w_max - fc.options.w_min) * i / (N - 1));
   for (auto [method, label] : {std::pair{baselines::SeedForced::direct_substitution, "direct substitution (6-5)"},
                                std::pair{baselines::SeedForced::approximate_newton, "approximate Newton (6-12)"}}) {

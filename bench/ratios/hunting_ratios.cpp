@@ -24,9 +24,27 @@ struct Row {
 };
 
 // LIMCY over an amplitude grid, each search started from the previous solution.
-Row limcy_locus(const analysis::HuntingCase& hc, const std::vector<double>& amps, const analysis::LocusPoint& start) {
+struct Start {
+  double p, w, A, B;  // speed, frequency, amplitudes of y_w and psi_w
+};
+Start start_of(const core::BranchRecord& r, const core::Row& row) {
+  auto v = [&](const char* c) { return row.values[static_cast<std::size_t>(r.column(c))]; };
+  return {v("V"), v("omega"), v("amplitude"), v("amp_psi_w")};
+}
+
+// The increasing-amplitude half of a locus traced both ways from its start.
+std::vector<const core::Row*> upper_half(const core::BranchRecord& r) {
+  std::vector<const core::Row*> out;
+  const auto pts = r.points();
+  const double A0 = r.value(r.branches[0].start_row, "amplitude");
+  for (const core::Row* p : pts)
+    if (p->branch == 0 && p->values[static_cast<std::size_t>(r.column("amplitude"))] >= A0) out.push_back(p);
+  return out;
+}
+
+Row limcy_locus(const analysis::HuntingCase& hc, const std::vector<double>& amps, const Start& start) {
   Row r{"LIMCY pattern search (seed 4.2.1)"};
-  double p = start.p, w = start.w, B = std::abs(start.X(1)) / start.A;
+  double p = start.p, w = start.w, B = start.B / start.A;
   r.min_p = 1e300;
   for (double A : amps) {
     const auto s = baselines::limcy(hc.model, 0, A, p, w, {A, B * A});
@@ -48,33 +66,31 @@ int main() {
   hc.options.quiet = true;
   const auto& o = hc.options;
 
-  analysis::HuntingResult cont;
+  core::BranchRecord cont;
   Row c{"continuation (dfcont)"};
   c.ms = best_ms(20, [&] { cont = analysis::trace_hunting(hc.model, o); });
-  c.points = static_cast<int>(cont.points.size());
-  c.min_p = cont.nonlinear_critical;
+  c.points = static_cast<int>(cont.points().size());
+  c.min_p = cont.number("nonlinear_critical_speed");
 
-  // The baselines step in amplitude over the increasing-amplitude branch of the continued locus.
+  // The baselines step in amplitude over the increasing-amplitude half of the continued locus.
   std::vector<double> amps;
-  for (const auto& pt : cont.points)
-    if (pt.branch == 0) amps.push_back(pt.A);
+  const auto up = upper_half(cont);
+  for (const core::Row* pt : up) amps.push_back(pt->values[static_cast<std::size_t>(cont.column("amplitude"))]);
   std::sort(amps.begin(), amps.end());
   analysis::HuntingOptions eo = o;
   eo.A_start = {amps.front()};
   eo.A_max = amps.back();
   const int steps = static_cast<int>(amps.size());
-  analysis::HuntingResult eig;
+  core::BranchRecord eig;
   Row e{"eigenvalue method (seed 4.3)"};
   e.ms = best_ms(3, [&] { eig = analysis::eigen_hunting(hc.model, eo, steps); });
-  e.points = static_cast<int>(eig.points.size());
+  e.points = static_cast<int>(eig.points().size());
   e.failed = steps - e.points;
-  e.min_p = eig.nonlinear_critical;
+  e.min_p = eig.number("nonlinear_critical_speed");
 
-  const analysis::LocusPoint* start = &cont.points.front();
-  for (const auto& pt : cont.points)
-    if (pt.branch == 0 && pt.A == amps.front()) start = &pt;
+  const Start start = start_of(cont, *up.front());
   Row l;
-  const double lms = best_ms(3, [&] { l = limcy_locus(hc, amps, *start); });
+  const double lms = best_ms(3, [&] { l = limcy_locus(hc, amps, start); });
   l.ms = lms;
 
   std::printf("hunting locus of wheelset_deadband, %d amplitudes for the baselines\n", steps);
@@ -86,14 +102,15 @@ int main() {
                 1e3 * r->ms / std::max(r->points, 1), (r->ms / std::max(r->points, 1)) / ref, r->min_p);
   // The target's locus: the same case traced with smaller steps until it has >= 200 points.
   analysis::HuntingOptions dense = o;
-  analysis::HuntingResult dr;
+  core::BranchRecord dr;
   double dms = 0.0;
-  for (int k = 0; k < 6 && dr.points.size() < 200; ++k) {
-    dense.hmax *= 0.7;
+  for (int k = 0; k < 6 && dr.points().size() < 200; ++k) {
+    dense.steps.hmax *= 0.7;
     dms = best_ms(20, [&] { dr = analysis::trace_hunting(hc.model, dense); });
   }
-  std::printf("dense locus (hmax %.3g): %zu points, %zu folds, %.3f ms (%.1f us/point)\n", dense.hmax, dr.points.size(),
-              dr.folds.size(), dms, 1e3 * dms / static_cast<double>(dr.points.size()));
+  const std::size_t np = dr.points().size();
+  std::printf("dense locus (hmax %.3g): %zu points, %zu folds, %.3f ms (%.1f us/point)\n", dense.steps.hmax, np,
+              dr.rows_of(core::SpecialKind::fold).size(), dms, 1e3 * dms / static_cast<double>(np));
   std::printf("ratio = time per converged point relative to continuation (measured in this run);\n"
               "continuation locates the fold, the baselines only bracket it on their amplitude grid.\n"
               "issue-3 target: >= 200 points including folds in <= 2 ms (see the dense locus above).\n");

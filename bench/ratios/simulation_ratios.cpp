@@ -19,7 +19,7 @@ int main() {
   auto c = analysis::load_case(std::string(DFCONT_SOURCE_DIR) + "/cases/wheelset_deadband.ini");
   c.hunting->quiet = c.sim.quiet = true;
   auto t0 = std::chrono::steady_clock::now();
-  analysis::HuntingResult df;
+  core::BranchRecord df;
   for (int i = 0; i < 10; ++i) df = analysis::trace_hunting(c.model, *c.hunting);
   const double df_ms = ms_since(t0) / 10;
 
@@ -57,7 +57,7 @@ int main() {
   const double grid_ms = ms_since(t0);
   std::printf("nonlinear critical speed of wheelset_deadband (ft/s) and CPU cost, measured in one run\n");
   std::printf("%-44s %12s %12s %10s\n", "method", "speed", "ms", "ratio");
-  std::printf("%-44s %12.3f %12.2f %10.1f\n", "DF locus (continuation, lowest fold)", df.nonlinear_critical, df_ms, 1.0);
+  std::printf("%-44s %12.3f %12.2f %10.1f\n", "DF locus (continuation, lowest fold)", df.number("nonlinear_critical_speed"), df_ms, 1.0);
   std::printf("%-44s %12.3f %12.2f %10.1f\n", "simulated ramp-down, 3 rates, rate -> 0", v.sim_critical, ramp_ms,
               ramp_ms / df_ms);
   std::printf("%-44s %12.3f %12.2f %10.1f\n", "simulated grid, 2 ft/s steps x 5 amplitudes", grid_critical, grid_ms,

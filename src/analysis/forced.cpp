@@ -1,6 +1,8 @@
 #include "dfcont/analysis/forced.hpp"
 
 #include "dfcont/analysis/case.hpp"
+#include "dfcont/analysis/steps.hpp"
+#include "dfcont/core/fold_problem.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,9 +13,18 @@
 
 namespace dfcont::analysis {
 
-using continuation::VectorXd;
+using core::VectorXd;
 using problems::ForcedResponse;
 using problems::Sweep;
+
+core::Options ForcedOptions::defaults() {
+  core::Options o;
+  o.h0 = 0.02;
+  o.hmax = 0.1;
+  o.tol = 1e-12;
+  o.max_points = 2000;
+  return o;
+}
 
 ForcedOptions ForcedOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   ForcedOptions o;
@@ -27,10 +38,7 @@ ForcedOptions ForcedOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   o.AR_max = cfg.num(s + "AR_max", 0.0);
   o.output_dof = cfg.integer(s + "output_dof", 0);
   o.shape = cfg.list(s + "shape", std::vector<double>(static_cast<std::size_t>(m.ni()), 1.0));
-  o.max_points = cfg.integer(s + "max_points", o.max_points);
-  o.h0 = cfg.num(s + "h0", o.h0);
-  o.hmax = cfg.num(s + "hmax", o.hmax);
-  o.tol = cfg.num(s + "tol", o.tol);
+  o.steps = read_steps(cfg, "forced", o.steps);
   auto need = [&](bool ok, const std::string& key, double v, const char* what) { cfg.require(ok, "forced." + key, v, what); };
   need(o.w_min > 0, "w_min", o.w_min, "must be > 0");
   need(o.w_max > o.w_min, "w_max", o.w_max, "must exceed w_min");
@@ -39,8 +47,7 @@ ForcedOptions ForcedOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   need(static_cast<int>(o.shape.size()) == m.ni(), "shape", double(o.shape.size()), "entries: one per model input");
   need(o.sweep == Sweep::frequency || (o.frequency > 0 && o.AR_max > 0), "frequency", o.frequency,
        "and AR_max must be > 0 for an amplitude sweep");
-  need(o.max_points >= 2, "max_points", o.max_points, "must be >= 2");
-  need(o.tol > 0 && o.tol < 1e-3, "tol", o.tol, "must be in (0, 1e-3)");
+  need(o.AR_max >= 0, "AR_max", o.AR_max, "must be >= 0");
   return o;
 }
 
@@ -52,57 +59,84 @@ model::VectorXcd shape_of(const ForcedOptions& o) {
   return s;
 }
 
-continuation::Options core_options(const ForcedOptions& o, const ForcedResponse& fr, double lo, double hi) {
-  continuation::Options co;
-  co.h0 = o.h0;
-  co.hmax = o.hmax;
-  co.tol = o.tol;
-  co.max_points = o.max_points;
-  co.fold_index = fr.ifree();
-  co.bounds = {{fr.ifree(), lo, hi, fr.sweep() == Sweep::frequency ? "frequency" : "input amplitude"}};
-  return co;
+core::BranchRecord forced_record(const model::Model& m, const ForcedResponse& fr, const ForcedOptions& o) {
+  const bool freq = o.sweep == Sweep::frequency;
+  core::BranchRecord r;
+  r.analysis = "forced";
+  r.model = m.name();
+  r.units = m.units();
+  r.plot_file = "response";
+  r.tolerance = o.steps.tol;
+  r.stability = "slow flow";
+  core::set_columns(r, fr);
+  r.plot = {"Forced response: " + m.name(), freq ? "omega" : "input_amplitude", "amplitude", {}, false, false,
+            freq ? "forcing frequency (rad/s)" : "input amplitude",
+            "response amplitude of " + m.dofs()[static_cast<std::size_t>(o.output_dof)]};
+  return r;
 }
 
 // Where the response goes at a fold of a frequency sweep: the stable solution at the same
 // frequency elsewhere on the branch, above (jump up) or below (jump down) the fold.
-void classify_jump(const std::vector<ForcedPoint>& pts, int branch, Jump& j) {
-  const double wf = j.w, af = j.amplitude;
+void classify_jump(core::BranchRecord& r, core::SpecialRecord& s) {
+  const int kw = r.column("omega"), ka = r.column("amplitude");
+  auto val = [&](std::size_t i, int k) { return r.rows[i].values[static_cast<std::size_t>(k)]; };
+  const double wf = val(s.row, kw), af = val(s.row, ka);
+  std::vector<std::size_t> pts;
+  for (std::size_t i = 0; i < r.rows.size(); ++i)
+    if (r.rows[i].branch == s.branch && r.rows[i].label.empty()) pts.push_back(i);
   double best = -1.0, target = 0.0;
   for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
-    const ForcedPoint &a = pts[i], &b = pts[i + 1];
-    if (a.branch != branch || b.branch != branch) continue;
-    if ((a.w - wf) * (b.w - wf) > 0.0 || a.w == b.w) continue;
-    if (!a.stability.stable || !b.stability.stable) continue;
-    const double t = (wf - a.w) / (b.w - a.w), amp = a.amplitude + t * (b.amplitude - a.amplitude);
+    const std::size_t a = pts[i], b = pts[i + 1];
+    const double wa = val(a, kw), wb = val(b, kw);
+    if ((wa - wf) * (wb - wf) > 0.0 || wa == wb) continue;
+    if (!r.rows[a].spectrum.stable() || !r.rows[b].spectrum.stable()) continue;
+    const double t = (wf - wa) / (wb - wa), amp = val(a, ka) + t * (val(b, ka) - val(a, ka));
     const double gap = std::fabs(amp - af);
     if (gap > 1e-6 * af && (best < 0 || gap < best)) best = gap, target = amp;
   }
   if (best < 0) return;  // no stable solution to land on within the traced range: a plain fold
-  j.kind = target > af ? "jump_up" : "jump_down";
-  j.to = target;
+  s.kind = target > af ? core::SpecialKind::jump_up : core::SpecialKind::jump_down;
+  s.values = {{"jumps_to_amplitude", target}};
+  r.rows[s.row].label = core::kind_name(s.kind);
 }
 
-ForcedPoint make_point(const ForcedResponse& fr, const continuation::Point& pt, int branch, int out) {
-  ForcedPoint p;
-  p.branch = branch;
-  p.w = fr.w(pt.x);
-  p.AR = fr.AR(pt.x);
-  p.X = fr.X(pt.x);
-  p.amplitude = std::abs(p.X(out));
-  p.residual = pt.residual;
-  p.stability = problems::slow_flow_stability(fr, pt.x);
-  return p;
+// Hysteresis interval of each branch: between its jump-up and jump-down frequencies.
+void set_hysteresis(core::BranchRecord& r) {
+  for (auto& b : r.branches) {
+    double up = 0.0, down = 0.0;
+    for (const auto& s : r.specials) {
+      if (s.branch != b.id) continue;
+      const double w = r.value(s.row, "omega");
+      if (s.kind == core::SpecialKind::jump_up) up = w;
+      if (s.kind == core::SpecialKind::jump_down) down = w;
+    }
+    if (up > 0.0 && down > 0.0) b.values = {{"hysteresis_from", std::min(up, down)}, {"hysteresis_to", std::max(up, down)}};
+  }
+}
+
+void set_peak(core::BranchRecord& r) {
+  const int ka = r.column("amplitude");
+  const core::Row* peak = nullptr;
+  for (const auto& row : r.rows)
+    if (row.label.empty() && (!peak || row.values[static_cast<std::size_t>(ka)] > peak->values[static_cast<std::size_t>(ka)]))
+      peak = &row;
+  if (!peak) return;
+  auto v = [&](const char* c) { return peak->values[static_cast<std::size_t>(r.column(c))]; };
+  r.set("peak_frequency", v("omega"), "rad/s");
+  r.set("peak_amplitude", v("amplitude"));
+  r.set("peak_input_amplitude", v("input_amplitude"));
 }
 
 }  // namespace
 
-ForcedResult trace_forced(const model::Model& m, const ForcedOptions& o) {
-  ForcedResult r;
+core::BranchRecord trace_forced(const model::Model& m, const ForcedOptions& o) {
   const bool freq = o.sweep == Sweep::frequency;
   std::vector<double> fixed = freq ? o.amplitudes : std::vector<double>{o.frequency};
-  int branch = 0;
+  core::BranchRecord r;
   for (double f : fixed) {
     ForcedResponse fr(m, shape_of(o), o.sweep, f);
+    fr.set_output(o.output_dof);
+    if (r.columns.empty()) r = forced_record(m, fr, o);
     const double start = freq ? o.w_min : 1e-3 * o.AR_max;
     const double w0 = freq ? start : f, AR0 = freq ? f : start;
     const VectorXd x0 = fr.pack(fr.linear_response(w0, AR0), start);
@@ -111,72 +145,78 @@ ForcedResult trace_forced(const model::Model& m, const ForcedOptions& o) {
     fr.set_reference(freq ? x0 : fr.pack(fr.linear_response(f, o.AR_max), o.AR_max));
     VectorXd dir = VectorXd::Zero(fr.dim());
     dir(fr.ifree()) = 1.0;
-    const auto co = core_options(o, fr, freq ? o.w_min : 0.0, freq ? o.w_max : o.AR_max);
-    const continuation::Branch b = continuation::trace(fr, x0, dir, co, fr.ifree());
-    for (const auto& pt : b.points) r.points.push_back(make_point(fr, pt, branch, o.output_dof));
-    for (const auto& sp : b.specials)
-      if (sp.kind == "fold")
-        r.folds.push_back({fr.w(sp.point.x), fr.AR(sp.point.x), std::abs(fr.X(sp.point.x)(o.output_dof)), "fold",
-                           fr.X(sp.point.x)});
-    r.branches.push_back({f, static_cast<int>(b.points.size()),
-                          b.points.empty() ? "start point: " + b.stop_reason : b.stop_reason});
+    const problems::SlowFlow st(fr);
+    core::Options co = o.steps;
+    co.stability = &st;
+    const std::string swept = freq ? "frequency" : "input amplitude";
+    co.monitors = {core::fold_monitor(fr.ifree(), swept), core::stability_monitor(),
+                   core::bound_monitor(fr.ifree(), freq ? o.w_min : 0.0, freq ? o.w_max : o.AR_max, swept)};
+    const core::Branch b = core::trace(fr, x0, dir, co, fr.ifree());
+    const std::size_t first = r.specials.size();
+    const int id = core::append_branch(r, fr, b, (freq ? "input_amplitude = " : "omega = ") + fmt(f));
+    r.branches.back().values = {{freq ? "input_amplitude" : "omega", f}};
     if (!o.quiet)
-      std::cerr << "forced: branch " << branch << " (" << (freq ? "A_R = " : "w = ") << f << "): " << b.points.size()
+      std::cerr << "forced: branch " << id << " (" << (freq ? "A_R = " : "w = ") << f << "): " << b.points.size()
                 << " points, " << b.specials.size() << " special points; " << b.stop_reason << "\n";
-    const std::size_t first_fold = r.folds.size() - static_cast<std::size_t>(std::count_if(
-                                                        b.specials.begin(), b.specials.end(),
-                                                        [](const auto& s) { return s.kind == "fold"; }));
     if (freq)
-      for (std::size_t k = first_fold; k < r.folds.size(); ++k)
-        classify_jump(r.points, branch, r.folds[k]);
-    ++branch;
+      for (std::size_t k = first; k < r.specials.size(); ++k)
+        if (r.specials[k].kind == core::SpecialKind::fold) classify_jump(r, r.specials[k]);
   }
-  for (const auto& p : r.points)
-    if (p.amplitude > r.peak.amplitude) r.peak = p;
+  set_hysteresis(r);
+  set_peak(r);
   return r;
 }
 
-FoldCurveResult fold_curve(const model::Model& m, const ForcedOptions& o) {
-  FoldCurveResult out;
+core::BranchRecord fold_curve(const model::Model& m, const ForcedOptions& o) {
   ForcedOptions fo = o;
   fo.sweep = Sweep::frequency;
   fo.quiet = true;
-  const ForcedResult sweep = trace_forced(m, fo);
-  const Jump* start = nullptr;
-  for (const auto& f : sweep.folds) start = start ? start : &f;
+  const core::BranchRecord sweep = trace_forced(m, fo);
+  const core::SpecialRecord* start = nullptr;
+  for (const auto& s : sweep.specials)
+    if (!start && (s.kind == core::SpecialKind::fold || s.kind == core::SpecialKind::jump_up ||
+                   s.kind == core::SpecialKind::jump_down))
+      start = &s;
   if (!start) throw Error("forced --two-parameter: the frequency sweep at A_R = " + fmt(o.amplitudes.front()) +
                           " has no fold to start the fold curve from");
-  problems::FoldCurve fc(m, shape_of(o));
-  VectorXd x0(fc.dim());
-  for (int j = 0; j < m.n(); ++j) x0(2 * j) = start->X(j).real(), x0(2 * j + 1) = start->X(j).imag();
-  x0(fc.iw()) = start->w;
-  x0(fc.iAR()) = start->AR;
-  fc.set_reference(x0);
-  continuation::Options co;
-  co.h0 = o.h0;
-  co.hmax = o.hmax;
-  co.tol = std::max(o.tol, 1e-9);  // the determinant row comes from differences
-  co.max_points = o.max_points;
-  co.fold_index = fc.iAR();
+  const core::Row& row = sweep.rows[start->row];
+  ForcedResponse fr(m, shape_of(o), Sweep::frequency, sweep.value(start->row, "input_amplitude"));
+  fr.set_output(o.output_dof);
+  fr.set_reference(row.x);
+  core::FoldProblem fp(fr, fr.ifree(), "input_amplitude");
+  const VectorXd x0 = fp.start(row.x);
+  fp.set_reference(x0);
+  core::Options co = o.steps;
+  co.tol = std::max(o.steps.tol, 1e-9);  // the determinant row comes from differences
   const double AR_hi = o.AR_max > 0 ? o.AR_max : 10.0 * o.amplitudes.front();
-  co.bounds = {{fc.iw(), o.w_min, o.w_max, "frequency"}, {fc.iAR(), 0.0, AR_hi, "input amplitude"}};
-  for (int dir : {-1, +1}) {
-    VectorXd d = VectorXd::Zero(fc.dim());
-    d(fc.iAR()) = dir;
-    const continuation::Branch b = continuation::trace(fc, x0, d, co, fc.iAR());
-    auto amp = [&](const VectorXd& x) { return std::hypot(x(2 * o.output_dof), x(2 * o.output_dof + 1)); };
-    for (std::size_t i = dir > 0 ? 1 : 0; i < b.points.size(); ++i) {
-      const VectorXd& x = b.points[dir > 0 ? i : b.points.size() - 1 - i].x;
-      out.points.push_back({x(fc.iw()), x(fc.iAR()), amp(x)});
+  co.monitors = {core::fold_monitor(fp.index_second(), "input amplitude"),
+                 core::bound_monitor(fr.ifree(), o.w_min, o.w_max, "frequency"),
+                 core::bound_monitor(fp.index_second(), 0.0, AR_hi, "input amplitude")};
+  core::BranchRecord r;
+  r.analysis = "forced_fold_curve";
+  r.model = m.name();
+  r.units = m.units();
+  r.table = "folds";
+  r.plot_file = "folds";
+  r.tolerance = co.tol;
+  core::set_columns(r, fp);
+  r.plot = {"Jump region: " + m.name(), "omega", "input_amplitude", {}, false, false, "forcing frequency (rad/s)",
+            "input amplitude"};
+  VectorXd d = VectorXd::Zero(fp.dim());
+  d(fp.index_second()) = 1.0;
+  const core::Branch b = core::trace_both_ways(fp, x0, d, co, fp.index_second());
+  core::append_branch(r, fp, b, "jump points");
+  for (auto& s : r.specials)
+    if (s.kind == core::SpecialKind::fold) {
+      s.kind = core::SpecialKind::cusp;
+      r.rows[s.row].label = core::kind_name(s.kind);
+      r.set("cusp_frequency", r.value(s.row, "omega"), "rad/s");
+      r.set("cusp_input_amplitude", r.value(s.row, "input_amplitude"));
+      r.set("cusp_amplitude", r.value(s.row, "amplitude"));
+      break;
     }
-    for (const auto& sp : b.specials)
-      if (sp.kind == "fold" && !out.cusp_found) {
-        out.cusp_found = true;
-        out.cusp = {sp.point.x(fc.iw()), sp.point.x(fc.iAR()), amp(sp.point.x)};
-      }
-    out.stop_reasons.push_back(b.stop_reason);
-  }
-  return out;
+  if (!r.result("cusp_frequency")) r.set("cusp_frequency", std::nullopt, "rad/s", "no cusp within the traced range");
+  return r;
 }
 
 ForcedCase load_forced_case(const std::string& path, const std::vector<std::string>& overrides) {

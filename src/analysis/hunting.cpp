@@ -1,9 +1,12 @@
 #include "dfcont/analysis/hunting.hpp"
 
 #include "dfcont/analysis/case.hpp"
+#include "dfcont/analysis/steps.hpp"
+#include "dfcont/core/fold_problem.hpp"
 
 #include <cmath>
 #include <iostream>
+#include <numbers>
 
 #include "dfcont/error.hpp"
 #include "dfcont/models/builtin_models.hpp"
@@ -11,8 +14,17 @@
 
 namespace dfcont::analysis {
 
-using continuation::VectorXd;
+using core::VectorXd;
 using problems::LimitCycle;
+
+core::Options HuntingOptions::defaults() {
+  core::Options o;
+  o.h0 = 0.05;
+  o.hmax = 0.25;
+  o.tol = 1e-12;
+  o.max_points = 400;
+  return o;
+}
 
 HuntingOptions HuntingOptions::read(io::CaseConfig& cfg, const std::string& s) {
   HuntingOptions o;
@@ -23,10 +35,7 @@ HuntingOptions HuntingOptions::read(io::CaseConfig& cfg, const std::string& s) {
   o.A_start = cfg.list(s + ".A_start", std::vector<double>{});
   o.p_start = cfg.num(s + ".p_start", o.p_start);
   o.ref_dof = cfg.integer(s + ".ref_dof", o.ref_dof);
-  o.max_points = cfg.integer(s + ".max_points", o.max_points);
-  o.h0 = cfg.num(s + ".h0", o.h0);
-  o.hmax = cfg.num(s + ".hmax", o.hmax);
-  o.tol = cfg.num(s + ".tol", o.tol);
+  o.steps = read_steps(cfg, s, o.steps);
   o.xi = cfg.num(s + ".xi", o.xi);
   auto need = [&](bool ok, const std::string& key, double v, const char* what) { cfg.require(ok, s + "." + key, v, what); };
   need(o.p_min > 0, "p_min", o.p_min, "must be > 0");
@@ -37,8 +46,6 @@ HuntingOptions HuntingOptions::read(io::CaseConfig& cfg, const std::string& s) {
   need(o.p_start == 0.0 || (o.p_start >= o.p_min && o.p_start <= o.p_max), "p_start", o.p_start,
        "must lie in [p_min, p_max]");
   need(o.p_start == 0.0 || o.A_start.size() == 1, "p_start", o.p_start, "needs exactly one A_start (the guess)");
-  need(o.max_points >= 2, "max_points", o.max_points, "must be >= 2");
-  need(o.tol > 0 && o.tol < 1e-3, "tol", o.tol, "must be in (0, 1e-3)");
   need(o.xi > 0 && o.xi < 0.1, "xi", o.xi, "must be in (0, 0.1)");
   return o;
 }
@@ -59,35 +66,62 @@ model::VectorXcd linear_mode(const model::Model& m, double p, double* w) {
   return es.eigenvectors().col(best).head(m.n());
 }
 
+// A record with the locus columns and the hunting headline results.
+core::BranchRecord hunting_record(const model::Model& m, const LimitCycle& lc, const HuntingOptions& o) {
+  core::BranchRecord r;
+  r.analysis = "hunting";
+  r.model = m.name();
+  r.units = m.units();
+  r.plot_file = "locus";
+  r.tolerance = o.steps.tol;
+  r.stability = "table 4-1";
+  core::set_columns(r, lc);
+  r.plot = {"Hunting locus: " + m.name(), m.parameter(), "amplitude", {}, false, false, "",
+            "limit-cycle amplitude of " + m.dofs()[static_cast<std::size_t>(o.ref_dof)]};
+  const model::HopfPoint hopf = model::linear_hopf(m, o.p_min, o.p_max);
+  const std::string unit = lc.layout()[lc.ip()].unit;
+  r.set("linear_critical_speed", hopf.found ? std::optional<double>(hopf.p) : std::nullopt, unit, hopf.why);
+  r.set("linear_frequency", hopf.found ? std::optional<double>(hopf.w / (2 * std::numbers::pi)) : std::nullopt, "Hz");
+  return r;
+}
+
 // Lowest parameter over every limit cycle found (points and located folds).
-void set_nonlinear_critical(HuntingResult& r) {
-  r.any = !r.points.empty();
-  if (!r.any) return;
-  r.nonlinear_critical = r.points.front().p;
-  for (const auto& p : r.points) r.nonlinear_critical = std::min(r.nonlinear_critical, p.p);
-  for (const auto& f : r.folds) r.nonlinear_critical = std::min(r.nonlinear_critical, f.p);
+void set_nonlinear_critical(core::BranchRecord& r, const model::Model& m, const std::string& unit) {
+  const std::vector<double> p = r.values(m.parameter(), true);
+  std::optional<double> lo;
+  for (double v : p) lo = lo ? std::min(*lo, v) : v;
+  r.set("nonlinear_critical_speed", lo, unit, lo ? "" : "no limit cycle found");
+}
+
+core::Options core_options(const HuntingOptions& o, const LimitCycle& lc, const core::Stability& st, const std::string& par) {
+  core::Options co = o.steps;
+  co.stability = &st;
+  co.monitors = {core::fold_monitor(lc.ip(), par), core::stability_monitor(),
+                 core::bound_monitor(lc.ip(), o.p_min, o.p_max, par), core::bound_monitor(lc.iA(), o.A_min, o.A_max, "amplitude")};
+  return co;
 }
 
 }  // namespace
 
-HuntingResult trace_hunting(const model::Model& m, const HuntingOptions& o) {
-  HuntingResult r;
+core::BranchRecord trace_hunting(const model::Model& m, const HuntingOptions& o) {
   if (o.ref_dof < 0 || o.ref_dof >= m.n())
     throw Error("hunting: ref_dof = " + std::to_string(o.ref_dof) + " is not a DOF of model '" + m.name() + "'");
-  r.linear = model::linear_hopf(m, o.p_min, o.p_max);
+  LimitCycle lc(m, o.ref_dof);
+  core::BranchRecord r = hunting_record(m, lc, o);
+  const core::Scalar& hopf = *r.result("linear_critical_speed");
   std::vector<double> starts = o.A_start;
   if (starts.empty()) {
-    if (!r.linear.found) throw Error("hunting: " + r.linear.why + " and no start amplitude (A_start) was given");
+    if (!hopf.value) throw Error("hunting: " + hopf.note + " and no start amplitude (A_start) was given");
     starts.push_back(1e-3 * o.A_max);
   }
-  LimitCycle lc(m, o.ref_dof);
-  const double p_guess = r.linear.found ? r.linear.p : 0.5 * (o.p_min + o.p_max);
+  const double p_guess = hopf.value ? *hopf.value : 0.5 * (o.p_min + o.p_max);
   double w_guess = 0.0;
   const model::VectorXcd X_guess = linear_mode(m, p_guess, &w_guess);
-  int branch_id = 0;
+  const problems::Table41 st(lc, o.xi);
+  const core::Options co = core_options(o, lc, st, m.parameter());
   for (double A0 : starts) {
-    // Start at a fixed amplitude (the seed's eigenvalue method gives the point), or at a fixed
-    // parameter with the linear mode as the guess (loci flat in amplitude, e.g. Rayleigh).
+    // Start at a fixed amplitude (Newton from the linear mode, or the seed's eigenvalue method),
+    // or at a fixed parameter with the linear mode as the guess (loci flat in amplitude, e.g. Rayleigh).
     const bool at_p = o.p_start > 0.0;
     problems::EigenStart es;
     if (at_p) {
@@ -100,10 +134,9 @@ HuntingResult trace_hunting(const model::Model& m, const HuntingOptions& o) {
       // eigen-method solve costs ~100 eigenvalue problems); the seed's method is the fallback.
       const VectorXd guess = lc.pack(X_guess * (A0 / std::abs(X_guess(o.ref_dof))), w_guess, p_guess);
       lc.set_reference(guess);
-      continuation::Options no;
-      no.tol = o.tol;
+      core::Options no = o.steps;
       no.max_newton = 15;
-      const continuation::Correction c = continuation::correct(lc, guess, lc.iA(), no);
+      const core::Correction c = core::correct(lc, guess, lc.iA(), no);
       if (c.ok && lc.invalid(c.x).empty() && c.x(lc.ip()) >= o.p_min && c.x(lc.ip()) <= o.p_max) {
         es.ok = true;
         es.x = c.x;
@@ -111,90 +144,117 @@ HuntingResult trace_hunting(const model::Model& m, const HuntingOptions& o) {
         es = problems::eigen_method(lc, A0, X_guess, w_guess, p_guess, o.p_min, o.p_max, 1e-3);
       }
     }
+    const std::string from = "from A = " + fmt(A0);
     if (!es.ok) {
-      r.branches.push_back({0, "start", "no limit cycle found at A = " + fmt(A0) + ": " + es.why, A0});
+      core::Branch none;
+      none.stop_reason = "no limit cycle found at A = " + fmt(A0) + ": " + es.why;
+      core::append_branch(r, lc, none, from);
       continue;
     }
     lc.set_reference(es.x);
-    continuation::Options co;
-    co.h0 = o.h0;
-    co.hmax = o.hmax;
-    co.tol = o.tol;
-    co.max_points = o.max_points;
-    co.fold_index = lc.ip();
-    co.bounds = {{lc.ip(), o.p_min, o.p_max, m.parameter()}, {lc.iA(), o.A_min, o.A_max, "amplitude"}};
-    for (int dir : {+1, -1}) {
-      VectorXd d = VectorXd::Zero(lc.dim());
-      d(at_p ? lc.ip() : lc.iA()) = dir;
-      const continuation::Branch b = continuation::trace(lc, es.x, d, co, at_p ? lc.ip() : lc.iA());
-      r.residual_evals += b.residual_evals;
-      r.newton_total += b.newton_total;
-      BranchInfo info{static_cast<int>(b.points.size()), std::string(dir > 0 ? "increasing " : "decreasing ") + (at_p ? m.parameter() : "amplitude"),
-                      b.stop_reason, A0};
-      // The start point is shared by both directions: keep it once.
-      const std::size_t first = dir > 0 ? 0 : 1;
-      if (b.points.empty()) info.stop_reason = "start point: " + b.stop_reason;
-      for (std::size_t i = first; i < b.points.size(); ++i) {
-        const auto& pt = b.points[i];
-        LocusPoint lp;
-        lp.branch = branch_id;
-        lp.x = pt.x;
-        lp.p = pt.x(lc.ip());
-        lp.A = pt.x(lc.iA());
-        lp.w = pt.x(lc.iw());
-        lp.residual = pt.residual;
-        lp.X = lc.X(pt.x);
-        lp.stability = problems::table41_stability(lc, pt.x, o.xi);
-        r.points.push_back(lp);
-      }
-      for (const auto& sp : b.specials)
-        if (sp.kind == "fold") r.folds.push_back({sp.point.x(lc.ip()), sp.point.x(lc.iA()), sp.point.x(lc.iw())});
-      r.branches.push_back(info);
-      if (!o.quiet)
-        std::cerr << "hunting: branch " << branch_id << " (" << info.direction << " from A = " << A0 << "): "
-                  << info.points << " points, " << b.specials.size() << " special points; " << b.stop_reason << "\n";
-      ++branch_id;
-    }
+    VectorXd d = VectorXd::Zero(lc.dim());
+    d(at_p ? lc.ip() : lc.iA()) = 1.0;
+    const core::Branch b = core::trace_both_ways(lc, es.x, d, co, at_p ? lc.ip() : lc.iA());
+    const int id = core::append_branch(r, lc, b, from);
+    if (!o.quiet)
+      std::cerr << "hunting: branch " << id << " (" << from << "): " << b.points.size() << " points, " << b.specials.size()
+                << " special points; ends: " << (b.start_stop_reason.empty() ? "" : b.start_stop_reason + " | ")
+                << b.stop_reason << "\n";
   }
-  set_nonlinear_critical(r);
+  set_nonlinear_critical(r, m, lc.layout()[lc.ip()].unit);
   return r;
 }
 
-HuntingResult eigen_hunting(const model::Model& m, const HuntingOptions& o, int steps) {
-  HuntingResult r;
+core::BranchRecord eigen_hunting(const model::Model& m, const HuntingOptions& o, int steps) {
   if (o.A_start.empty()) throw Error("hunting --method eigen: needs A_start (the first amplitude)");
-  if (steps < 2) throw Error("hunting --method eigen: needs at least 2 amplitude steps");
-  r.linear = model::linear_hopf(m, o.p_min, o.p_max);
+  if (steps < 2 || steps > core::Options::kMaxPoints)
+    throw Error("hunting --method eigen: --steps " + std::to_string(steps) + " must be in [2, " +
+                std::to_string(core::Options::kMaxPoints) + "]");
   LimitCycle lc(m, o.ref_dof);
-  double p = r.linear.found ? r.linear.p : 0.5 * (o.p_min + o.p_max), w = 0.0;
+  core::BranchRecord r = hunting_record(m, lc, o);
+  const problems::Table41 st(lc, o.xi);
+  const auto& hopf = *r.result("linear_critical_speed");
+  double p = hopf.value ? *hopf.value : 0.5 * (o.p_min + o.p_max), w = 0.0;
   model::VectorXcd X = linear_mode(m, p, &w);
-  BranchInfo info{0, "increasing amplitude (eigenvalue method)", "reached amplitude = " + fmt(o.A_max), o.A_start[0]};
+  core::Branch b;
+  b.stop_reason = "reached amplitude = " + fmt(o.A_max);
   for (int i = 0; i < steps; ++i) {
     const double A = o.A_start[0] + (o.A_max - o.A_start[0]) * i / (steps - 1);
     const problems::EigenStart es = problems::eigen_method(lc, A, X, w, p, o.p_min, o.p_max);
     if (!es.ok) {
-      info.stop_reason = "eigenvalue method failed at A = " + fmt(A) + ": " + es.why;
+      b.stop_reason = "eigenvalue method failed at A = " + fmt(A) + ": " + es.why;
       break;
     }
-    LocusPoint lp;
-    lp.x = es.x;
-    lp.p = p = es.x(lc.ip());
-    lp.A = A;
-    lp.w = w = es.x(lc.iw());
-    lp.X = X = lc.X(es.x);
+    core::Point pt;
+    pt.x = es.x;
+    p = es.x(lc.ip()), w = es.x(lc.iw()), X = lc.X(es.x);
     VectorXd F;
     lc.set_reference(es.x);
     lc.residual(es.x, F);
-    lp.residual = F.lpNorm<Eigen::Infinity>();
-    lp.stability = problems::table41_stability(lc, es.x, o.xi);
-    r.points.push_back(lp);
-    const std::size_t k = r.points.size();
-    if (k >= 3 && (r.points[k - 1].p - r.points[k - 2].p) * (r.points[k - 2].p - r.points[k - 3].p) < 0)
-      r.folds.push_back({r.points[k - 2].p, r.points[k - 2].A, r.points[k - 2].w});
-    ++info.points;
+    pt.residual = F.lpNorm<Eigen::Infinity>();
+    pt.spectrum = st(es.x);
+    b.points.push_back(pt);
+    // Folds in the parameter where its increments change sign (to the amplitude grid's resolution).
+    const std::size_t k = b.points.size();
+    auto par = [&](std::size_t i) { return b.points[i].x(lc.ip()); };
+    if (k >= 3 && (par(k - 1) - par(k - 2)) * (par(k - 2) - par(k - 3)) < 0)
+      b.specials.push_back({core::SpecialKind::fold, "fold (amplitude grid)", b.points[k - 2], k - 2, false});
   }
-  r.branches.push_back(info);
-  set_nonlinear_critical(r);
+  core::append_branch(r, lc, b, "from A = " + fmt(o.A_start[0]) + " (eigenvalue method)");
+  set_nonlinear_critical(r, m, lc.layout()[lc.ip()].unit);
+  return r;
+}
+
+const core::Row* lowest_fold(const core::BranchRecord& r, const model::Model& m) {
+  const core::Row* best = nullptr;
+  const int k = r.column(m.parameter());
+  for (const core::Row* f : r.rows_of(core::SpecialKind::fold))
+    if (!best || f->values[static_cast<std::size_t>(k)] < best->values[static_cast<std::size_t>(k)]) best = f;
+  return best;
+}
+
+core::BranchRecord hunting_fold_curve(const model::Model& m, const HuntingOptions& o, const std::string& name,
+                                      double lo, double hi) {
+  if (name == m.parameter()) throw Error("hunting --two-parameter: '" + name + "' is already the continuation parameter");
+  const double q0 = m.parameters().get(name);
+  if (!(lo < hi) || q0 < lo || q0 > hi)
+    throw Error("hunting --two-parameter: the range [" + fmt(lo) + ", " + fmt(hi) + "] of '" + name +
+                "' must contain its case value " + fmt(q0));
+  HuntingOptions one = o;
+  one.quiet = true;
+  const core::BranchRecord locus = trace_hunting(m, one);
+  const core::Row* fold = lowest_fold(locus, m);
+  if (!fold) throw Error("hunting --two-parameter: the hunting locus has no fold to start from (" + m.name() + ")");
+  LimitCycle lc(m, o.ref_dof);
+  lc.set_reference(fold->x);
+  const std::string unit = m.parameters().at(name).unit;
+  core::FoldProblem fp(lc, lc.ip(), name, unit);
+  const VectorXd x0 = fp.start(fold->x);
+  fp.set_reference(x0);
+  core::Options co = o.steps;
+  co.tol = std::max(o.steps.tol, 1e-9);  // the determinant row comes from the Jacobian's differences
+  co.monitors = {core::fold_monitor(fp.index_second(), name), core::bound_monitor(fp.index_second(), lo, hi, name),
+                 core::bound_monitor(lc.ip(), o.p_min, o.p_max, m.parameter()),
+                 core::bound_monitor(lc.iA(), o.A_min, o.A_max, "amplitude")};
+  core::BranchRecord r;
+  r.analysis = "hunting_fold_curve";
+  r.model = m.name();
+  r.units = m.units();
+  r.table = "folds";
+  r.plot_file = "folds";
+  r.tolerance = co.tol;
+  core::set_columns(r, fp);
+  r.plot = {"Nonlinear critical speed versus " + name + ": " + m.name(), name, m.parameter(), {}, false, false, "", ""};
+  r.set("start_fold_speed", fold->values[static_cast<std::size_t>(locus.column(m.parameter()))],
+        lc.layout()[lc.ip()].unit);
+  r.set("start_value", q0, unit);
+  VectorXd d = VectorXd::Zero(fp.dim());
+  d(fp.index_second()) = 1.0;
+  const core::Branch b = core::trace_both_ways(fp, x0, d, co, fp.index_second());
+  core::append_branch(r, fp, b, "fold of the hunting locus in (" + m.parameter() + ", " + name + ")");
+  if (!o.quiet)
+    std::cerr << "hunting: fold curve in " << name << ": " << b.points.size() << " points; ends: " << b.start_stop_reason
+              << " | " << b.stop_reason << "\n";
   return r;
 }
 
@@ -233,11 +293,11 @@ CriticalPoint ipopt_critical(const model::Model& m, const HuntingOptions& o) {
   // The minimum is below the best scan speed, and its frequency near the scan's: bounding both
   // keeps Ipopt's early steps from leaving for other solutions of the equations.
   const double p_best = es.x(lc.ip()), w_best = es.x(lc.iw());
-  const std::vector<continuation::Bound> bounds = {{lc.ip(), o.p_min, std::min(1.01 * p_best, o.p_max), m.parameter()},
+  const std::vector<core::Bound> bounds = {{lc.ip(), o.p_min, std::min(1.01 * p_best, o.p_max), m.parameter()},
                                                    {lc.iA(), b_lo, b_hi, "amplitude"},
                                                    {lc.iw(), 0.5 * w_best, 2.0 * w_best, "frequency"}};
   optimize::MinimizeOptions mo;
-  mo.constraint_tol = std::max(o.tol, 1e-12);
+  mo.constraint_tol = std::max(o.steps.tol, 1e-12);
   const optimize::MinimizeResult r = optimize::extremum(lc, es.x, lc.ip(), bounds, mo);
   c.status = r.status;
   c.iterations = r.iterations;

@@ -1,8 +1,9 @@
 #include "dfcont/analysis/random.hpp"
 
+#include <cctype>
 #include <cmath>
 
-#include "dfcont/continuation/continuation.hpp"
+#include "dfcont/core/continuation.hpp"
 #include "dfcont/error.hpp"
 #include "dfcont/models/track_spectra.hpp"
 
@@ -104,9 +105,10 @@ RandomResult random_response(const model::Model& m, const RandomOptions& o) {
 
 namespace {
 
-class RandomFixedPoint : public continuation::Problem {
+class RandomFixedPoint : public core::Problem {
  public:
-  RandomFixedPoint(const model::Model& m, const RandomOptions& o, int k) : m_(m), o_(o), k_(k) {}
+  RandomFixedPoint(const model::Model& m, const RandomOptions& o, std::vector<problems::Sigma> u)
+      : m_(m), o_(o), u_(std::move(u)), k_(static_cast<int>(u_.size())) {}
   int dim() const override { return k_ + 1; }
   void residual(const Eigen::VectorXd& x, Eigen::VectorXd& F) const override {
     model::Model m = m_;  // the matrices depend on the parameter: rebuild at x(k)
@@ -124,43 +126,123 @@ class RandomFixedPoint : public continuation::Problem {
     s(k_) = std::fabs(m_.parameter_value());
     return s;
   }
+  core::Layout layout() const override {
+    core::Layout l;
+    for (const auto& u : u_) l.add("log_" + u.label, "");
+    l.add(m_.parameter(), unit());
+    return l;
+  }
+  std::vector<core::Column> columns() const override {
+    std::vector<core::Column> c = {{m_.parameter(), unit()}};
+    for (const auto& u : u_) c.push_back({u.label, ""});
+    return c;
+  }
+  void record(const Eigen::VectorXd& x, std::vector<double>& row) const override {
+    row = {x(k_)};
+    for (int i = 0; i < k_; ++i) row.push_back(std::exp(x(i)));
+  }
 
  private:
+  std::string unit() const {
+    return m_.parameters().has(m_.parameter()) ? m_.parameters().at(m_.parameter()).unit : std::string();
+  }
   const model::Model& m_;
   const RandomOptions& o_;
+  std::vector<problems::Sigma> u_;
   int k_;
 };
 
 }  // namespace
 
-RandomBranch random_branch(const model::Model& m, const RandomOptions& o, double p_lo, double p_hi) {
+core::BranchRecord random_branch(const model::Model& m, const RandomOptions& o, double p_lo, double p_hi) {
   if (!(p_lo > 0.0 && p_hi > p_lo)) throw Error("random sweep: needs 0 < low < high, got " + fmt(p_lo) + ", " + fmt(p_hi));
   const RandomResult start = random_response(m, o);
   const int k = static_cast<int>(start.unknowns.size());
-  RandomFixedPoint prob(m, o, k);
+  RandomFixedPoint prob(m, o, start.unknowns);
   Eigen::VectorXd x0(k + 1);
   x0.head(k) = start.frequency.sigma.array().log().matrix();
   x0(k) = m.parameter_value();
-  continuation::Options co;
+  core::Options co;
   co.tol = 1e-10;
   co.h0 = 0.02;
   co.hmax = 0.1;
   co.max_points = 400;
-  co.fold_index = k;
-  co.bounds = {{k, p_lo, p_hi, m.parameter()}};
-  RandomBranch b;
-  for (int dir : {-1, +1}) {
-    Eigen::VectorXd d = Eigen::VectorXd::Zero(k + 1);
-    d(k) = dir;
-    const continuation::Branch br = continuation::trace(prob, x0, d, co, k);
-    std::vector<RandomBranchPoint> pts;
-    for (const auto& pt : br.points) pts.push_back({pt.x(k), pt.x.head(k).array().exp().matrix()});
-    if (dir < 0) b.points.insert(b.points.end(), pts.rbegin(), pts.rend());
-    else b.points.insert(b.points.end(), pts.begin() + (pts.empty() ? 0 : 1), pts.end());
-    for (const auto& sp : br.specials) b.folds += sp.kind == "fold";
-    b.stop_reasons.push_back(br.stop_reason);
+  co.monitors = {core::fold_monitor(k, m.parameter()), core::bound_monitor(k, p_lo, p_hi, m.parameter())};
+  core::BranchRecord r;
+  r.analysis = "random_sweep";
+  r.model = m.name();
+  r.units = m.units();
+  r.table = "sweep";
+  r.summary = "sweep";
+  r.plot_file = "sweep";
+  r.tolerance = co.tol;
+  core::set_columns(r, prob);
+  r.plot = {"Statistical linearization continued in " + m.parameter() + ": " + m.name(), m.parameter(),
+            start.unknowns.front().label, {}, false, false, "", "standard deviation"};
+  for (std::size_t i = 1; i < start.unknowns.size(); ++i) r.plot.extra_y.push_back(start.unknowns[i].label);
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(k + 1);
+  d(k) = 1.0;
+  core::append_branch(r, prob, core::trace_both_ways(prob, x0, d, co, k), "statistical-linearization fixed point");
+  return r;
+}
+
+namespace {
+// "sigma(spring)" -> "sigma_spring": JSON keys usable as identifiers.
+std::string identifier(const std::string& label) {
+  std::string s;
+  for (char c : label) {
+    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+    if (ok) s += c;
+    else if (!s.empty() && s.back() != '_') s += '_';
   }
-  return b;
+  while (!s.empty() && s.back() == '_') s.pop_back();
+  return s;
+}
+}  // namespace
+
+core::BranchRecord random_record(const model::Model& m, const RandomOptions& o, const RandomResult& res) {
+  core::BranchRecord r;
+  r.analysis = "random";
+  r.model = m.name();
+  r.units = m.units();
+  r.table = "psd";
+  r.plot_file = "psd";
+  r.columns = {{"omega", "rad/s"}};
+  for (const auto& d : m.dofs()) r.columns.push_back({"S_" + d, "(unit)^2/(rad/s)"});
+  for (const auto& d : m.dofs()) r.columns.push_back({"S_" + d + "_ddot", "(unit/s^2)^2/(rad/s)"});
+  for (const auto& e : m.elements) r.columns.push_back({"S_input_" + e.element->name(), "(unit)^2/(rad/s)"});
+  r.plot = {"Response PSD: " + m.name(), "omega", "S_" + m.dofs().front(), {}, true, true, "frequency (rad/s)",
+            "PSD of the DOFs, one-sided"};
+  for (std::size_t j = 1; j < m.dofs().size(); ++j) r.plot.extra_y.push_back("S_" + m.dofs()[j]);
+  for (std::size_t i = 0; i < res.psd_w.size(); ++i) {
+    core::Row row;
+    row.values = {res.psd_w[i]};
+    for (int k = 0; k < res.psd.cols(); ++k) row.values.push_back(res.psd(static_cast<int>(i), k));
+    r.rows.push_back(std::move(row));
+  }
+  r.branches.push_back({0, "PSD grid", "", "", r.rows.size(), 0, 0, {}});
+  r.set(m.parameter(), m.parameter_value(), m.parameters().has(m.parameter()) ? m.parameters().at(m.parameter()).unit : "");
+  auto solution = [&](const std::string& tag, const problems::RandomResponse::Solution& s, bool run) {
+    if (!run) {
+      r.set(tag + "_converged", std::nullopt, "", s.why.empty() ? "not run" : s.why);
+      return;
+    }
+    r.set(tag + "_converged", s.converged ? 1.0 : 0.0, "", s.why);
+    r.set(tag + "_iterations", s.iterations);
+    r.set(tag + "_residual", s.residual);
+    for (std::size_t i = 0; i < res.unknowns.size() && i < static_cast<std::size_t>(s.sigma.size()); ++i)
+      r.set(tag + "_" + identifier(res.unknowns[i].label), s.sigma(static_cast<int>(i)));
+  };
+  solution("frequency_domain", res.frequency, true);
+  solution("lyapunov", res.lyapunov, res.lyapunov_run);
+  for (int i = 0; i < m.n(); ++i) {
+    r.set("rms_" + m.dofs()[static_cast<std::size_t>(i)], res.stats.rms_q(i));
+    r.set("rms_" + m.dofs()[static_cast<std::size_t>(i)] + "_dot", res.stats.rms_qdot(i));
+  }
+  for (std::size_t e = 0; e < m.elements.size(); ++e)
+    r.set("rms_input_" + m.elements[e].element->name(), res.stats.rms_input(static_cast<int>(e)));
+  r.set("input_units", std::nullopt, "", o.input_units);
+  return r;
 }
 
 }  // namespace dfcont::analysis

@@ -98,6 +98,38 @@ SimRun simulate_from(const model::Model& m, double p, const model::VectorXcd& X,
 
 namespace {
 
+// A DF point as validation uses it, read from a branch record.
+struct LocusPoint {
+  double p = 0.0, A = 0.0, w = 0.0;
+  model::VectorXcd X;
+  bool stable = false;
+};
+std::vector<LocusPoint> locus_points(const core::BranchRecord& r, const model::Model& m, int ref) {
+  const problems::LimitCycle lc(m, ref);
+  std::vector<LocusPoint> out;
+  for (const core::Row* row : r.points()) {
+    const auto& x = row->x;
+    out.push_back({x(lc.ip()), x(lc.iA()), x(lc.iw()), lc.X(x), row->spectrum.stable()});
+  }
+  return out;
+}
+struct ForcedPoint {
+  double w = 0.0, AR = 0.0, amplitude = 0.0;
+  model::VectorXcd X;
+  bool stable = false;
+};
+std::vector<ForcedPoint> forced_points(const core::BranchRecord& r, const model::Model& m) {
+  std::vector<ForcedPoint> out;
+  const int kw = r.column("omega"), ka = r.column("input_amplitude"), kamp = r.column("amplitude");
+  for (const core::Row* row : r.points()) {
+    model::VectorXcd X(m.n());
+    for (int j = 0; j < m.n(); ++j) X(j) = model::cplx(row->x(2 * j), row->x(2 * j + 1));
+    auto v = [&](int k) { return row->values[static_cast<std::size_t>(k)]; };
+    out.push_back({v(kw), v(ka), v(kamp), X, row->spectrum.stable()});
+  }
+  return out;
+}
+
 std::size_t nearest(const std::vector<LocusPoint>& pts, double p, double A) {
   std::size_t best = 0;
   for (std::size_t i = 1; i < pts.size(); ++i)
@@ -151,15 +183,19 @@ double extrapolate_stop(const std::vector<RampResult>& r) {
 
 }  // namespace
 
-Validation validate_hunting(const model::Model& m, const HuntingOptions& ho, const HuntingResult& df,
+Validation validate_hunting(const model::Model& m, const HuntingOptions& ho, const core::BranchRecord& rec,
                             const SimSettings& s, int n) {
   Validation v;
-  v.df_critical = df.nonlinear_critical;
+  const std::vector<LocusPoint> pts = locus_points(rec, m, ho.ref_dof);
+  const auto* crit = rec.result("nonlinear_critical_speed");
+  v.df_critical = crit && crit->value ? *crit->value : 0.0;
   std::vector<std::size_t> near;
-  for (const auto& f : df.folds) near.push_back(nearest(df.points, f.p, f.A));
-  const auto idx = pick_points(df.points.size(), near, n);
+  const auto folds = rec.rows_of(core::SpecialKind::fold);
+  for (const core::Row* f : folds) near.push_back(nearest(pts, rec.value(static_cast<std::size_t>(f - rec.rows.data()), m.parameter()),
+                                                          rec.value(static_cast<std::size_t>(f - rec.rows.data()), "amplitude")));
+  const auto idx = pick_points(pts.size(), near, n);
   for (std::size_t k = 0; k < idx.size(); ++k) {
-    const LocusPoint& pt = df.points[idx[k]];
+    const LocusPoint& pt = pts[idx[k]];
     const auto t0 = std::chrono::steady_clock::now();
     const SimRun run = simulate_from(m, pt.p, pt.X, pt.w, false, {}, s, ho.ref_dof);
     ValidationPoint vp;
@@ -168,7 +204,7 @@ Validation validate_hunting(const model::Model& m, const HuntingOptions& ho, con
     vp.df_frequency = pt.w;
     vp.sim_amplitude = run.steady.amplitude[static_cast<std::size_t>(ho.ref_dof)];
     vp.sim_frequency = run.steady.frequency;
-    vp.df_verdict = pt.stability.stable ? "stable" : "unstable";
+    vp.df_verdict = pt.stable ? "stable" : "unstable";
     judge(vp, run, true, std::fabs(vp.sim_amplitude / vp.df_amplitude - 1.0));
     vp.cpu_ms = ms_since(t0);
     if (!s.quiet)
@@ -178,10 +214,9 @@ Validation validate_hunting(const model::Model& m, const HuntingOptions& ho, con
   }
   // Ramp-down from a stable cycle above the lowest fold.
   const LocusPoint* start = nullptr;
-  if (!df.folds.empty())
-    for (const auto& pt : df.points)
-      if (pt.stability.stable &&
-          (!start || std::fabs(pt.p - 1.1 * df.nonlinear_critical) < std::fabs(start->p - 1.1 * df.nonlinear_critical)))
+  if (!folds.empty())
+    for (const auto& pt : pts)
+      if (pt.stable && (!start || std::fabs(pt.p - 1.1 * v.df_critical) < std::fabs(start->p - 1.1 * v.df_critical)))
         start = &pt;
   if (start)
     for (double rate : s.ramp_rates) {
@@ -248,22 +283,26 @@ std::vector<double> jumps(const std::vector<std::pair<double, double>>& sw) {
 
 }  // namespace
 
-Validation validate_forced(const model::Model& m, const ForcedOptions& fo, const ForcedResult& df,
+Validation validate_forced(const model::Model& m, const ForcedOptions& fo, const core::BranchRecord& rec,
                            const SimSettings& s, int n) {
   Validation v;
+  const std::vector<ForcedPoint> pts = forced_points(rec, m);
   std::vector<std::size_t> near;
-  for (const auto& f : df.folds) {
+  for (const auto& sp : rec.specials) {
+    if (sp.kind != core::SpecialKind::fold && sp.kind != core::SpecialKind::jump_up && sp.kind != core::SpecialKind::jump_down)
+      continue;
+    const double fw = rec.value(sp.row, "omega"), fa = rec.value(sp.row, "amplitude");
     std::size_t best = 0;
-    for (std::size_t i = 1; i < df.points.size(); ++i)
-      if (std::hypot(df.points[i].w - f.w, df.points[i].amplitude - f.amplitude) <
-          std::hypot(df.points[best].w - f.w, df.points[best].amplitude - f.amplitude))
+    for (std::size_t i = 1; i < pts.size(); ++i)
+      if (std::hypot(pts[i].w - fw, pts[i].amplitude - fa) < std::hypot(pts[best].w - fw, pts[best].amplitude - fa))
         best = i;
     near.push_back(best);
-    if (f.kind != "fold" && f.AR == fo.amplitudes.front()) v.df_jumps.push_back(f.w);
+    if (sp.kind != core::SpecialKind::fold && rec.value(sp.row, "input_amplitude") == fo.amplitudes.front())
+      v.df_jumps.push_back(fw);
   }
-  const auto idx = pick_points(df.points.size(), near, n);
+  const auto idx = pick_points(pts.size(), near, n);
   for (std::size_t k = 0; k < idx.size(); ++k) {
-    const ForcedPoint& pt = df.points[idx[k]];
+    const ForcedPoint& pt = pts[idx[k]];
     const auto t0 = std::chrono::steady_clock::now();
     const SimRun run = simulate_from(m, m.parameter_value(), pt.X, pt.w, true, {pt.w, pt.AR, fo.shape, nullptr}, s,
                                      fo.output_dof);
@@ -272,7 +311,7 @@ Validation validate_forced(const model::Model& m, const ForcedOptions& fo, const
     vp.df_amplitude = pt.amplitude;
     vp.df_frequency = vp.sim_frequency = pt.w;
     vp.sim_amplitude = run.steady.amplitude[static_cast<std::size_t>(fo.output_dof)];
-    vp.df_verdict = pt.stability.stable ? "stable" : "unstable";
+    vp.df_verdict = pt.stable ? "stable" : "unstable";
     const auto& h = run.steady.first_harmonic;
     const double miss = h.empty() ? 1.0 : std::abs(h[static_cast<std::size_t>(fo.output_dof)] - pt.X(fo.output_dof)) /
                                               std::abs(pt.X(fo.output_dof));

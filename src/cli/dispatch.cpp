@@ -1,6 +1,7 @@
 #include <boost/program_options.hpp>
 #include <exception>
 #include <iostream>
+#include <optional>
 
 #include "dfcont/cli/commands.hpp"
 #include "dfcont/error.hpp"
@@ -38,6 +39,24 @@ boost::program_options::variables_map parse_args(const std::vector<std::string>&
   po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
   po::notify(vm);
   return vm;
+}
+
+std::optional<CaseArgs> parse_case_args(const std::string& command, const std::vector<std::string>& args,
+                                        boost::program_options::options_description& own, const std::string& help_tail) {
+  namespace po = boost::program_options;
+  CaseArgs a;
+  own.add_options()("help", "this text")("set", po::value(&a.sets)->composing(),
+                                         "override a case key: section.key=value or key=value")(
+      "out", po::value(&a.out_dir), "output directory (default out/CASE)")("quiet", "no progress on stderr");
+  a.vm = parse_args(args, own, "case", a.case_path);
+  if (a.vm.count("help")) {
+    std::cout << own << "\n" << help_tail;
+    return std::nullopt;
+  }
+  if (a.case_path.empty()) throw Error("no CASE file given (see dfcont " + command + " --help)");
+  a.quiet = a.vm.count("quiet") > 0;
+  if (a.out_dir.empty()) a.out_dir = default_out_dir(a.case_path);
+  return a;
 }
 
 namespace {

@@ -1,126 +1,76 @@
-// dfcont hunting CASE: hunting loci (limit-cycle amplitude versus speed) by continuation.
+// dfcont hunting CASE: hunting loci (limit-cycle amplitude versus speed) by continuation, and
+// the nonlinear critical speed continued in a second parameter.
 #include <boost/program_options.hpp>
-#include <cmath>
 #include <iostream>
 #include <numbers>
 
 #include "dfcont/analysis/hunting.hpp"
 #include "dfcont/cli/commands.hpp"
 #include "dfcont/error.hpp"
-#include "dfcont/io/output.hpp"
-#include "dfcont/io/svg_plot.hpp"
-#include "dfcont/models/builtin_models.hpp"
+#include "dfcont/io/record_writer.hpp"
 
 namespace dfcont::cli {
 
 namespace po = boost::program_options;
-using std::numbers::pi;
 
 namespace {
 
-
-void write_branch_csv(const std::string& path, const model::Model& m, const analysis::HuntingResult& r) {
-  std::vector<std::string> head = {"branch", "point", m.parameter(), "amplitude", "frequency_hz", "omega"};
-  for (const auto& d : m.dofs()) head.push_back("amp_" + d), head.push_back("phase_deg_" + d);
-  head.insert(head.end(), {"stable", "re_lambda_plus", "re_lambda_minus", "residual"});
-  io::Csv csv(head, {"dfcont hunting: model " + m.name() + "; units: " + m.units(),
-                     "amplitude = reference DOF amplitude; phases relative to it; stable per seed Table 4-1"});
-  int idx = 0, last = -1;
-  for (const auto& p : r.points) {
-    if (p.branch != last) idx = 0, last = p.branch;
-    std::vector<double> v = {double(p.branch), double(idx++), p.p, p.A, p.w / (2 * pi), p.w};
-    for (int j = 0; j < m.n(); ++j) v.push_back(std::abs(p.X(j))), v.push_back(std::arg(p.X(j)) * 180 / pi);
-    v.insert(v.end(), {p.stability.stable ? 1.0 : 0.0, p.stability.re_plus, p.stability.re_minus, p.residual});
-    csv.row(v);
-  }
-  io::write_atomic(path, csv.str());
-}
-
-io::Json critical_json(const analysis::CriticalPoint& c) {
+io::Json critical_json(const analysis::CriticalPoint& c, const std::string& unit) {
   io::Json j = io::Json::object();
   j.set("ok", c.ok).set("status", c.status).set("iterations", c.iterations).set("residual", c.residual);
   if (c.ok)
-    j.set("speed", c.p).set("amplitude", c.A).set("frequency", c.w / (2 * pi)).set("at_amplitude_bound",
-                                                                                   c.at_amplitude_bound);
+    j.set("speed", c.p).set("speed_unit", unit).set("amplitude", c.A).set("frequency", c.w / (2 * std::numbers::pi))
+        .set("frequency_unit", "Hz").set("at_amplitude_bound", c.at_amplitude_bound);
   return j;
 }
 
-io::Json summary_json(const model::Model& m, const analysis::HuntingResult& r) {
-  io::Json j = io::Json::object();
-  j.set("model", m.name()).set("parameter", m.parameter()).set("units", m.units());
-  j.set("linear_critical_speed", r.linear.found ? io::Json(r.linear.p) : io::Json());
-  j.set("linear_frequency", r.linear.found ? io::Json(r.linear.w / (2 * pi)) : io::Json());
-  j.set("linear_frequency_units", "Hz");
-  if (!r.linear.found) j.set("linear_note", r.linear.why);
-  j.set("nonlinear_critical_speed", r.any ? io::Json(r.nonlinear_critical) : io::Json());
-  io::Json folds = io::Json::array();
-  for (const auto& f : r.folds)
-    folds.push(io::Json::object().set("speed", f.p).set("amplitude", f.A).set("frequency", f.w / (2 * pi)));
-  j.set("folds", folds);
-  io::Json br = io::Json::array();
-  for (const auto& b : r.branches)
-    br.push(io::Json::object().set("points", b.points).set("direction", b.direction).set("start_amplitude",
-                                                                                         b.start_amplitude).set(
-        "stop_reason", b.stop_reason));
-  j.set("branches", br);
-  j.set("points", r.points.size()).set("newton_iterations", r.newton_total).set("residual_evaluations",
-                                                                                r.residual_evals);
-  return j;
-}
-
-std::string locus_svg(const model::Model& m, const analysis::HuntingResult& r) {
-  io::SvgPlot plot("Hunting locus: " + m.name(), m.parameter() + " (" + m.units() + ")",
-                   "limit-cycle amplitude of " + m.dofs()[0]);
-  std::vector<io::CurvePoint> pts;
-  for (const auto& p : r.points) pts.push_back({p.branch, p.p, p.A, p.stability.stable});
-  io::add_stability_runs(plot, pts, "stable limit cycle", "unstable limit cycle");
-  for (const auto& f : r.folds) plot.mark({f.p, f.A, "fold"});
-  if (r.linear.found) plot.mark({r.linear.p, 0.0, "linear critical"});
-  return plot.str();
+int two_parameter(const analysis::HuntingCase& hc, const CaseArgs& a, const std::string& name, const std::string& range) {
+  const double q0 = hc.model.parameters().get(name);
+  std::vector<double> lh = {0.0, 2.0 * q0};
+  if (!range.empty()) lh = io::parse_number_list(range, "--range");
+  if (lh.size() != 2) throw Error("--range '" + range + "' must be LO,HI");
+  const core::BranchRecord r = analysis::hunting_fold_curve(hc.model, hc.options, name, lh[0], lh[1]);
+  io::write_record(r, a.out_dir);
+  std::cout << "wrote " << a.out_dir << "/folds.csv, summary.json and folds.svg (" << r.rows.size()
+            << " fold points in " << name << ")\n";
+  return r.rows.empty() ? 1 : 0;
 }
 
 }  // namespace
 
 int run_hunting(const std::vector<std::string>& args) {
   po::options_description opts("dfcont hunting CASE [options]");
-  std::vector<std::string> sets;
-  std::string case_path, out_dir, method;
+  std::string method, second, range;
   int steps = 100;
-  opts.add_options()("help", "this text")("set", po::value(&sets)->composing(),
-                                          "override a case key: section.key=value or key=value")(
-      "out", po::value(&out_dir), "output directory (default out/CASE)")("quiet", "no progress on stderr")(
-      "method", po::value(&method)->default_value("continuation"),
-      "continuation (pseudo-arclength, default) | eigen (seed section 4.3, stepped in amplitude)")(
+  opts.add_options()("method", po::value(&method)->default_value("continuation"),
+                     "continuation (pseudo-arclength, default) | eigen (seed section 4.3, stepped in amplitude)")(
       "steps", po::value(&steps)->default_value(100), "amplitude steps for --method eigen")(
-      "ipopt", "also find the nonlinear critical speed by Ipopt (min speed over the DF equations)");
-  const po::variables_map vm = parse_args(args, opts, "case", case_path);
-  if (vm.count("help")) {
-    std::cout << opts << "\nWrites DIR/branch.csv, DIR/summary.json and DIR/locus.svg.\n"
-                         "Example: dfcont hunting cases/wheelset_deadband.ini --set p_max=250\n";
-    return 0;
-  }
-  if (case_path.empty()) throw Error("no CASE file given (see dfcont hunting --help)");
-  analysis::HuntingCase hc = analysis::load_hunting_case(case_path, sets);
+      "ipopt", "also find the nonlinear critical speed by Ipopt (min speed over the DF equations)")(
+      "two-parameter", po::value(&second),
+      "NAME: continue the nonlinear critical speed (lowest fold) in the model parameter NAME")(
+      "range", po::value(&range), "LO,HI of the --two-parameter parameter (default 0 to twice its case value)");
+  const auto a = parse_case_args("hunting", args, opts,
+                                 "Writes DIR/branch.csv, DIR/summary.json and DIR/locus.svg;\n"
+                                 "with --two-parameter NAME DIR/folds.csv, DIR/summary.json and DIR/folds.svg.\n"
+                                 "Example: dfcont hunting cases/wheelset_deadband.ini --two-parameter F0y --range 0,2000\n");
+  if (!a) return 0;
+  analysis::HuntingCase hc = analysis::load_hunting_case(a->case_path, a->sets);
   const model::Model& m = hc.model;
   analysis::HuntingOptions& o = hc.options;
-  o.quiet = vm.count("quiet") > 0;
-  if (out_dir.empty()) out_dir = default_out_dir(case_path);
+  o.quiet = a->quiet;
   if (method != "continuation" && method != "eigen")
     throw Error("--method '" + method + "' must be continuation or eigen");
-  const analysis::HuntingResult r =
-      method == "eigen" ? analysis::eigen_hunting(m, o, steps) : analysis::trace_hunting(m, o);
-  io::Json summary = summary_json(m, r);
-  if (vm.count("ipopt")) {
+  if (!second.empty()) return two_parameter(hc, *a, second, range);
+  const core::BranchRecord r = method == "eigen" ? analysis::eigen_hunting(m, o, steps) : analysis::trace_hunting(m, o);
+  io::Json extra = io::Json::object();
+  if (a->vm.count("ipopt")) {
     const analysis::CriticalPoint c = analysis::ipopt_critical(m, o);
     if (!o.quiet) std::cerr << "hunting: Ipopt critical " << m.parameter() << ": " << (c.ok ? fmt(c.p) : c.status) << "\n";
-    summary.set("ipopt_critical", critical_json(c));
+    extra.set("ipopt_critical", critical_json(c, r.result("nonlinear_critical_speed")->unit));
   }
-  io::ensure_dir(out_dir);
-  write_branch_csv(out_dir + "/branch.csv", m, r);
-  io::write_atomic(out_dir + "/summary.json", summary.dump());
-  io::write_atomic(out_dir + "/locus.svg", locus_svg(m, r));
-  std::cout << "wrote " << out_dir << "/branch.csv, summary.json and locus.svg (" << r.points.size() << " points)\n";
-  return r.any ? 0 : 1;
+  io::write_record(r, a->out_dir, extra);
+  std::cout << "wrote " << a->out_dir << "/branch.csv, summary.json and locus.svg (" << r.rows.size() << " rows)\n";
+  return r.result("nonlinear_critical_speed")->value ? 0 : 1;
 }
 
 }  // namespace dfcont::cli

@@ -17,28 +17,24 @@ namespace po = boost::program_options;
 
 int run_simulate(const std::vector<std::string>& args) {
   po::options_description opts("dfcont simulate CASE [options]");
-  std::vector<std::string> sets;
-  std::string case_path, out_dir, y0_text;
+  std::string y0_text;
   double t_end = 10.0, frequency = 0.0, amplitude = 0.0;
   int samples = 4000;
-  opts.add_options()("help", "this text")("set", po::value(&sets)->composing(), "override a case key")(
-      "t-end", po::value(&t_end)->default_value(10.0), "end time (s)")(
+  opts.add_options()("t-end", po::value(&t_end)->default_value(10.0), "end time (s)")(
       "y0", po::value(&y0_text), "initial positions q1,...,qn (or positions and velocities, 2n values)")(
       "frequency", po::value(&frequency), "input frequency (rad/s); with --amplitude")(
       "amplitude", po::value(&amplitude), "input amplitude A_R")(
-      "samples", po::value(&samples)->default_value(4000), "output samples")(
-      "out", po::value(&out_dir), "output directory (default out/CASE)")("quiet", "no progress on stderr");
-  const po::variables_map vm = parse_args(args, opts, "case", case_path);
-  if (vm.count("help")) {
-    std::cout << opts << "\nWrites DIR/timehistory.csv and DIR/timehistory.svg.\n"
-                         "Example: dfcont simulate cases/wheelset_deadband.ini --set V=200 --y0 0.03,0 --t-end 5\n";
-    return 0;
-  }
-  if (case_path.empty()) throw Error("no CASE file given (see dfcont simulate --help)");
+      "samples", po::value(&samples)->default_value(4000), "output samples");
+  const auto a = parse_case_args("simulate", args, opts,
+                                 "Writes DIR/timehistory.csv and DIR/timehistory.svg.\n"
+                                 "Example: dfcont simulate cases/wheelset_deadband.ini --set V=200 --y0 0.03,0 --t-end 5\n");
+  if (!a) return 0;
+  const po::variables_map& vm = a->vm;
+  const std::string& out_dir = a->out_dir;
   if (!(t_end > 0.0) || !std::isfinite(t_end)) throw Error("--t-end = " + fmt(t_end) + " must be > 0");
-  if (samples < 2) throw Error("--samples must be >= 2");
+  if (samples < 2 || samples > 10000000) throw Error("--samples = " + std::to_string(samples) + " must be in [2, 10000000]");
   if ((frequency != 0.0) != (amplitude != 0.0)) throw Error("--frequency and --amplitude go together");
-  const analysis::Case c = analysis::load_case(case_path, sets);
+  const analysis::Case c = analysis::load_case(a->case_path, a->sets);
   const model::Model& m = c.model;
   const int n = m.n();
   Eigen::VectorXd q = Eigen::VectorXd::Zero(n), v = Eigen::VectorXd::Zero(n);
@@ -77,7 +73,6 @@ int run_simulate(const std::vector<std::string>& args) {
   }
   io::SvgPlot plot("Time history: " + m.name(), "time (s)", "DOF (" + m.units() + ")");
   for (auto& s : series) plot.add(s);
-  if (out_dir.empty()) out_dir = default_out_dir(case_path);
   io::ensure_dir(out_dir);
   io::write_atomic(out_dir + "/timehistory.csv", csv.str());
   io::write_atomic(out_dir + "/timehistory.svg", plot.str());

@@ -222,47 +222,52 @@ int validate_random(const std::string& case_path, analysis::Case& c, const std::
   return 0;
 }
 
+// The DF branch drawn behind the validated points.
+std::vector<io::CurvePoint> curve(const core::BranchRecord& r, const std::string& x, const std::string& y) {
+  std::vector<io::CurvePoint> out;
+  const int kx = r.column(x), ky = r.column(y);
+  for (const core::Row* row : r.points())
+    out.push_back({row->branch, row->values[static_cast<std::size_t>(kx)], row->values[static_cast<std::size_t>(ky)],
+                   row->spectrum.stable()});
+  return out;
+}
+
 }  // namespace
 
 int run_validate(const std::vector<std::string>& args) {
   po::options_description opts("dfcont validate CASE [options]");
-  std::vector<std::string> sets;
-  std::string case_path, out_dir, which;
+  std::string which;
   int points = 10;
-  opts.add_options()("help", "this text")("set", po::value(&sets)->composing(), "override a case key")(
-      "analysis", po::value(&which), "hunting | forced | random (default: the case's section)")(
-      "points", po::value(&points)->default_value(10), "DF points to simulate, spread along the branch")(
-      "out", po::value(&out_dir), "output directory (default out/CASE)")("quiet", "no progress on stderr");
-  const po::variables_map vm = parse_args(args, opts, "case", case_path);
-  if (vm.count("help")) {
-    std::cout << opts << "\nWrites DIR/validation.csv, DIR/summary.json, DIR/validation.svg and DIR/report.md.\n"
-                         "Example: dfcont validate cases/wheelset_deadband.ini --points 8\n";
-    return 0;
-  }
-  if (case_path.empty()) throw Error("no CASE file given (see dfcont validate --help)");
-  if (points < 1) throw Error("--points = " + std::to_string(points) + " must be >= 1");
-  analysis::Case c = analysis::load_case(case_path, sets);
+  opts.add_options()("analysis", po::value(&which), "hunting | forced | random (default: the case's section)")(
+      "points", po::value(&points)->default_value(10), "DF points to simulate, spread along the branch");
+  const auto a = parse_case_args("validate", args, opts,
+                                 "Writes DIR/validation.csv, DIR/summary.json, DIR/validation.svg and DIR/report.md.\n"
+                                 "Example: dfcont validate cases/wheelset_deadband.ini --points 8\n");
+  if (!a) return 0;
+  const std::string& case_path = a->case_path;
+  const std::string& out_dir = a->out_dir;
+  if (points < 1 || points > 1000) throw Error("--points = " + std::to_string(points) + " must be in [1, 1000]");
+  analysis::Case c = analysis::load_case(case_path, a->sets);
   if (which.empty()) which = c.hunting ? "hunting" : c.forced ? "forced" : "random";
   if (which != "hunting" && which != "forced" && which != "random")
     throw Error("--analysis '" + which + "' must be hunting, forced or random");
   if (which == "random" && !c.random) throw Error(case_path + ": --analysis random needs a [random] section");
   if (which == "hunting" && !c.hunting) throw Error(case_path + ": --analysis hunting needs a [hunting] section");
   if (which == "forced" && !c.forced) throw Error(case_path + ": --analysis forced needs a [forced] section");
-  const bool quiet = vm.count("quiet") > 0;
+  const bool quiet = a->quiet;
   c.sim.quiet = quiet;
-  if (out_dir.empty()) out_dir = default_out_dir(case_path);
   if (which == "random") return validate_random(case_path, c, out_dir);
   analysis::Validation v;
   std::vector<io::CurvePoint> branch;
   if (which == "hunting") {
     c.hunting->quiet = quiet;
     const auto df = analysis::trace_hunting(c.model, *c.hunting);
-    for (const auto& p : df.points) branch.push_back({p.branch, p.p, p.A, p.stability.stable});
+    branch = curve(df, c.model.parameter(), "amplitude");
     v = analysis::validate_hunting(c.model, *c.hunting, df, c.sim, points);
   } else {
     c.forced->quiet = quiet;
     const auto df = analysis::trace_forced(c.model, *c.forced);
-    for (const auto& p : df.points) branch.push_back({p.branch, p.w, p.amplitude, p.stability.stable});
+    branch = curve(df, "omega", "amplitude");
     v = analysis::validate_forced(c.model, *c.forced, df, c.sim, points);
   }
   io::ensure_dir(out_dir);

@@ -43,7 +43,8 @@ std::string number(double v) {
 }  // namespace
 
 Csv::Csv(std::vector<std::string> header, std::vector<std::string> comments) : width_(header.size()) {
-  for (const auto& c : comments) body_ += "# " + c + "\n";
+  for (const auto& c : comments)
+    if (!c.empty()) body_ += "# " + c + "\n";
   for (std::size_t i = 0; i < header.size(); ++i) body_ += (i ? "," : "") + header[i];
   body_ += "\n";
 }

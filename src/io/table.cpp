@@ -1,5 +1,7 @@
 #include "dfcont/io/table.hpp"
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -25,6 +27,12 @@ std::vector<std::string> split(const std::string& line) {
 }
 }  // namespace
 
+const std::vector<std::string>& Table::text_column(const std::string& name) const {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return text[i];
+  throw Error(source + ": no column '" + name + "'");
+}
+
 const std::vector<double>& Table::column(const std::string& name) const {
   for (std::size_t i = 0; i < names.size(); ++i)
     if (names[i] == name) return columns[i];
@@ -33,7 +41,7 @@ const std::vector<double>& Table::column(const std::string& name) const {
   throw Error(source + ": no column '" + name + "' (columns: " + known + ")");
 }
 
-Table read_table(const std::string& path) {
+Table read_table(const std::string& path, const std::vector<std::string>& text_columns) {
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open table file");
   Table t;
@@ -48,12 +56,17 @@ Table read_table(const std::string& path) {
     if (t.names.empty()) {
       t.names = cells;
       t.columns.assign(cells.size(), {});
+      t.text.assign(cells.size(), {});
       continue;
     }
     if (cells.size() != t.names.size())
       throw Error(path + ":" + std::to_string(lineno) + ": expected " + std::to_string(t.names.size()) +
                   " values, found " + std::to_string(cells.size()));
     for (std::size_t i = 0; i < cells.size(); ++i) {
+      if (std::find(text_columns.begin(), text_columns.end(), t.names[i]) != text_columns.end()) {
+        t.text[i].push_back(cells[i]);
+        continue;
+      }
       char* end = nullptr;
       const double v = std::strtod(cells[i].c_str(), &end);
       if (cells[i].empty() || *end != '\0')

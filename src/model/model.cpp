@@ -106,6 +106,36 @@ void Model::validate() const {
   if (llt.info() != Eigen::Success) throw Error("model '" + name_ + "': mass matrix is not positive definite");
 }
 
+void Model::set_parameter_value(double p) {
+  p0_ = p;
+  if (params_.has(parameter_)) params_.set(parameter_, p);
+}
+
+void Model::set_source(core::ParameterSet params, std::shared_ptr<const Builder> builder) {
+  params_ = std::move(params);
+  builder_ = std::move(builder);
+  if (params_.has(parameter_)) p0_ = params_.get(parameter_);
+}
+
+Model Model::with(const std::string& name, double value) const {
+  if (name == parameter_) {
+    Model m = *this;
+    m.set_parameter_value(value);
+    return m;
+  }
+  if (!params_.has(name))
+    throw Error("model '" + name_ + "' has no parameter '" + name + "' (parameters: " + params_.names() + ")");
+  if (!builder_) throw Error("model '" + name_ + "' cannot be rebuilt at another value of '" + name + "'");
+  core::ParameterSet p = params_;
+  p.set(name, value);
+  p.set(parameter_, p0_);
+  Model m = (*builder_)(p);
+  m.set_source(std::move(p), builder_);
+  m.set_parameter_value(p0_);
+  m.validate();
+  return m;
+}
+
 Matrices Model::at(double p) const {
   Matrices m;
   at(p, m);

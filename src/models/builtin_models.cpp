@@ -1,5 +1,6 @@
 #include "dfcont/models/builtin_models.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -10,6 +11,7 @@
 namespace dfcont::models {
 
 using model::Affine;
+using model::Builder;
 using model::ElementTerm;
 using model::Model;
 
@@ -21,107 +23,168 @@ ElementTerm term(elements::ElementPtr e, model::AffineVector c, model::AffineVec
   return {std::move(e), std::move(c), std::move(d), std::move(b), {}, {}};
 }
 
-double positive(io::CaseConfig& cfg, const std::string& key, std::optional<double> def = std::nullopt) {
-  const double v = cfg.num(key, def);
-  if (!(v > 0.0)) throw Error(cfg.where() + ": key '" + key + "' = " + fmt(v) + " must be > 0");
-  return v;
+// A numeric parameter of a built-in model: its case key (in the model's section), unit, meaning
+// and the sign it must have. The same rule is checked when the case is read and when the
+// model is rebuilt at another value (fold curves in a second parameter).
+enum class Sign { any, positive, nonneg };
+struct Spec {
+  const char* key;
+  const char* unit;
+  const char* what;
+  Sign sign;
+};
+
+const char* violates(double v, Sign s) {
+  if (s == Sign::positive && !(v > 0.0)) return "must be > 0";
+  if (s == Sign::nonneg && !(v >= 0.0)) return "must be >= 0";
+  return nullptr;
 }
-double nonneg(io::CaseConfig& cfg, const std::string& key, std::optional<double> def = std::nullopt) {
-  const double v = cfg.num(key, def);
-  if (!(v >= 0.0)) throw Error(cfg.where() + ": key '" + key + "' = " + fmt(v) + " must be >= 0");
-  return v;
+
+void read_specs(core::ParameterSet& ps, io::CaseConfig& cfg, const std::string& section, const std::vector<Spec>& specs) {
+  for (const Spec& sp : specs) {
+    const std::string key = section + "." + sp.key;
+    const double v = cfg.num(key);
+    if (const char* why = violates(v, sp.sign)) throw Error(cfg.where() + ": key '" + key + "' = " + fmt(v) + " " + why);
+    ps.add({sp.key, v, sp.unit, sp.what});
+  }
+}
+
+void check_specs(const core::ParameterSet& ps, const std::vector<Spec>& specs) {
+  for (const Spec& sp : specs)
+    if (const char* why = violates(ps.get(sp.key), sp.sign))
+      throw Error("parameter '" + std::string(sp.key) + "' = " + fmt(ps.get(sp.key)) + " " + why);
 }
 
 // Wheelset suspension shared by both wheelset models (seed 2-15..2-18, Table 2-1).
-struct Wheelset {
-  double mw, Iwz, a, r0, W, f11, f33, delta0, Ky, F0y, Kpsi, psi0;
-};
-Wheelset read_wheelset(io::CaseConfig& cfg) {
-  const std::string s = "wheelset.";
-  Wheelset w{};
-  w.mw = positive(cfg, s + "M_w");
-  w.Iwz = positive(cfg, s + "I_wz");
-  w.a = positive(cfg, s + "a");
-  w.r0 = positive(cfg, s + "r0");
-  w.W = nonneg(cfg, s + "W");
-  w.f11 = positive(cfg, s + "f11");
-  w.f33 = positive(cfg, s + "f33");
-  w.delta0 = cfg.num(s + "delta0");
-  w.Ky = nonneg(cfg, s + "K_y");
-  w.F0y = nonneg(cfg, s + "F0y");
-  w.Kpsi = positive(cfg, s + "K_psi");
-  w.psi0 = positive(cfg, s + "psi0_deg") * std::numbers::pi / 180.0;
-  return w;
+const std::vector<Spec>& wheelset_specs() {
+  static const std::vector<Spec> s = {
+      {"M_w", "slug", "wheelset mass", Sign::positive},
+      {"I_wz", "slug ft^2", "wheelset yaw inertia", Sign::positive},
+      {"a", "ft", "half gauge", Sign::positive},
+      {"r0", "ft", "centred rolling radius", Sign::positive},
+      {"W", "lb", "axle load", Sign::nonneg},
+      {"f11", "lb", "lateral creep coefficient", Sign::positive},
+      {"f33", "lb", "longitudinal creep coefficient", Sign::positive},
+      {"delta0", "rad", "centred contact angle", Sign::any},
+      {"K_y", "lb/ft", "lateral suspension spring", Sign::nonneg},
+      {"F0y", "lb", "lateral Coulomb friction force", Sign::nonneg},
+      {"K_psi", "ft lb/rad", "yaw suspension spring", Sign::positive},
+      {"psi0_deg", "deg", "yaw slider elastic range (breakout K_psi psi0)", Sign::positive},
+  };
+  return s;
+}
+const std::vector<Spec>& deadband_specs() {
+  static const std::vector<Spec> s = {
+      {"a1", "", "roll coefficient", Sign::any},
+      {"Delta1", "", "contact-angle difference coefficient", Sign::any},
+      {"lambda", "", "conicity", Sign::any},
+      {"K_R", "lb/ft", "flange (rail) stiffness", Sign::nonneg},
+      {"delta_R", "ft", "flange clearance", Sign::nonneg},
+  };
+  return s;
+}
+const std::vector<Spec>& rayleigh_specs() {
+  static const std::vector<Spec> s = {{"alpha", "", "cubic damping coefficient", Sign::positive}};
+  return s;
 }
 
 // Common part: masses, creep damping 2f11/V and 2f33 a^2/V, creep coupling -2 f11 psi,
 // negative yaw stiffness -W delta0 a, lateral spring + Coulomb, yaw spring + slider.
-Model wheelset_base(const std::string& name, const Wheelset& w) {
+Model wheelset_base(const std::string& name, const core::ParameterSet& p) {
+  check_specs(p, wheelset_specs());
+  const double f11 = p.get("f11"), f33 = p.get("f33"), a = p.get("a");
   Model m(name, {"y_w", "psi_w"}, "V", "ft, rad, s, lb, slug");
   m.set_inputs({"y_R"});  // lateral track alignment
-  m.M[0][0] = w.mw;
-  m.M[1][1] = w.Iwz;
-  m.C[0][0] = Affine(0, 0, 2 * w.f11);
-  m.C[1][1] = Affine(0, 0, 2 * w.f33 * w.a * w.a);
-  m.K[0][1] = -2 * w.f11;
-  m.K[1][1] = -w.W * w.delta0 * w.a;
+  m.M[0][0] = p.get("M_w");
+  m.M[1][1] = p.get("I_wz");
+  m.C[0][0] = Affine(0, 0, 2 * f11);
+  m.C[1][1] = Affine(0, 0, 2 * f33 * a * a);
+  m.K[0][1] = -2 * f11;
+  m.K[1][1] = -p.get("W") * p.get("delta0") * a;
   m.elements.push_back(term(elements::make_element("spring_coulomb", "lateral",
-                                                   {{"Ks", num_text(w.Ky)}, {"F0", num_text(w.F0y)}}),
+                                                   {{"Ks", num_text(p.get("K_y"))}, {"F0", num_text(p.get("F0y"))}}),
                             {1, 0}, {0, 0}, {1, 0}));
+  const double psi0 = p.get("psi0_deg") * std::numbers::pi / 180.0;
   m.elements.push_back(term(elements::make_element("jenkins", "yaw",
-                                                   {{"K", num_text(w.Kpsi)}, {"psi0", num_text(w.psi0)}}),
+                                                   {{"K", num_text(p.get("K_psi"))}, {"psi0", num_text(psi0)}}),
                             {0, 1}, {0, 0}, {0, 1}));
   return m;
 }
 
 // Seed 2-15/2-16 and 3-50: linear creep and geometry, deadband flange spring.
-Model wheelset_deadband(io::CaseConfig& cfg) {
-  const Wheelset w = read_wheelset(cfg);
-  const double a1 = cfg.num("wheelset.a1"), D1 = cfg.num("wheelset.Delta1"), lam = cfg.num("wheelset.lambda");
-  const double KR = nonneg(cfg, "wheelset.K_R"), dR = nonneg(cfg, "wheelset.delta_R");
-  Model m = wheelset_base("wheelset_deadband", w);
-  m.K[0][0] = w.W * (D1 + a1) / w.a;
-  m.K[1][0] = 2 * w.f33 * w.a * lam / w.r0;
+Model wheelset_deadband(const core::ParameterSet& p) {
+  check_specs(p, deadband_specs());
+  Model m = wheelset_base("wheelset_deadband", p);
+  const double W = p.get("W"), a = p.get("a");
+  m.K[0][0] = W * (p.get("Delta1") + p.get("a1")) / a;
+  m.K[1][0] = 2 * p.get("f33") * a * p.get("lambda") / p.get("r0");
   // Track alignment y_R: the geometry terms act on y_w - y_R (right-hand sides of 2-15, 2-16).
   m.Bu[0][0] = m.K[0][0];
   m.Bu[1][0] = m.K[1][0];
-  ElementTerm flange = term(elements::make_element("deadband", "flange", {{"K", num_text(KR)}, {"delta", num_text(dR)}}),
-                            {1, 0}, {0, 0}, {1, 0});
+  ElementTerm flange =
+      term(elements::make_element("deadband", "flange", {{"K", num_text(p.get("K_R"))}, {"delta", num_text(p.get("delta_R"))}}),
+           {1, 0}, {0, 0}, {1, 0});
   flange.g = {-1.0};  // flange contact is relative to the rail
   m.elements.insert(m.elements.begin(), flange);
   return m;
 }
 
 // Seed 4-7/4-8: conicity lambda(A) and gravitational stiffness K_g(A) from a geometry table.
-Model wheelset_geometry(io::CaseConfig& cfg) {
-  const Wheelset w = read_wheelset(cfg);
-  const std::string file = elements::resolve_data_path(cfg.text("wheelset.geometry"), cfg.dir());
-  const std::string interp = cfg.text("wheelset.interp", "linear");
-  Model m = wheelset_base("wheelset_geometry", w);
-  const std::map<std::string, std::string> common = {
-      {"file", file}, {"a", num_text(w.a)}, {"W", num_text(w.W)}, {"interp", interp}, {"extrapolation", "linear"}};
-  auto with = [&](const char* q) { auto p = common; p["quantity"] = q; return p; };
+Model wheelset_geometry(const core::ParameterSet& p, const std::string& file, const std::string& interp) {
+  Model m = wheelset_base("wheelset_geometry", p);
+  const std::map<std::string, std::string> common = {{"file", file},
+                                                     {"a", num_text(p.get("a"))},
+                                                     {"W", num_text(p.get("W"))},
+                                                     {"interp", interp},
+                                                     {"extrapolation", "linear"}};
+  auto with = [&](const char* q) { auto c = common; c["quantity"] = q; return c; };
+  const double f33 = p.get("f33"), a = p.get("a"), r0 = p.get("r0");
   // Both geometry functions take y_w - y_R (seed section 2.7: the argument becomes y_W - y_R).
   std::vector<ElementTerm> geometry = {
       term(elements::make_element("wheelrail", "gravitational", with("gravitational")), {1, 0}, {0, 0}, {1, 0}),
-      term(elements::make_element("wheelrail", "conicity", with("conicity")), {1, 0}, {0, 0},
-           {0, 2 * w.f33 * w.a / w.r0})};
+      term(elements::make_element("wheelrail", "conicity", with("conicity")), {1, 0}, {0, 0}, {0, 2 * f33 * a / r0})};
   for (auto& g : geometry) g.g = {-1.0};
   m.elements.insert(m.elements.begin(), geometry.begin(), geometry.end());
   return m;
 }
 
 // Seed 3-45: y'' - 2 zeta (1 - alpha y'^2) y' + y = 0, continued in zeta.
-Model rayleigh(io::CaseConfig& cfg) {
-  const double alpha = positive(cfg, "rayleigh.alpha");
+Model rayleigh(const core::ParameterSet& p) {
+  check_specs(p, rayleigh_specs());
   Model m("rayleigh", {"y"}, "zeta", "dimensionless");
   m.M[0][0] = 1.0;
   m.K[0][0] = 1.0;
   m.C[0][0] = Affine(0, -2, 0);  // -2 zeta y'
   // +2 zeta alpha y'^3: a cubic element on z = y', entering with weight 2 zeta.
-  m.elements.push_back(term(elements::make_element("cubic", "cubic_damping", {{"beta", num_text(alpha)}}), {0},
+  m.elements.push_back(term(elements::make_element("cubic", "cubic_damping", {{"beta", num_text(p.get("alpha"))}}), {0},
                             {1}, {Affine(0, 2, 0)}));
   return m;
+}
+
+// Reads a built-in model's parameters and returns its builder.
+struct Source {
+  core::ParameterSet params;
+  Builder build;
+  std::string parameter_unit;  // of the continuation parameter
+};
+Source builtin_source(io::CaseConfig& cfg, const std::string& type) {
+  Source s;
+  if (type == "wheelset_deadband" || type == "wheelset_geometry") {
+    read_specs(s.params, cfg, "wheelset", wheelset_specs());
+    s.parameter_unit = "ft/s";
+    if (type == "wheelset_deadband") {
+      read_specs(s.params, cfg, "wheelset", deadband_specs());
+      s.build = wheelset_deadband;
+    } else {
+      const std::string file = elements::resolve_data_path(cfg.text("wheelset.geometry"), cfg.dir());
+      const std::string interp = cfg.text("wheelset.interp", "linear");
+      s.build = [file, interp](const core::ParameterSet& p) { return wheelset_geometry(p, file, interp); };
+    }
+  } else if (type == "rayleigh") {
+    read_specs(s.params, cfg, "rayleigh", rayleigh_specs());
+    s.build = rayleigh;
+  }
+  return s;
 }
 
 }  // namespace
@@ -141,16 +204,22 @@ const std::vector<ModelInfo>& model_catalog() {
 
 model::Model build_model(io::CaseConfig& cfg) {
   const std::string type = cfg.text("model.type");
+  const bool known = std::any_of(model_catalog().begin(), model_catalog().end(), [&](const ModelInfo& i) { return i.type == type; });
+  if (!known) {
+    std::string list;
+    for (const auto& i : model_catalog()) list += (list.empty() ? "" : ", ") + i.type;
+    throw Error(cfg.where() + ": key 'model.type' = '" + type + "' is not a model (known: " + list + ")");
+  }
+  Source src;
   Model m = [&] {
-    if (type == "wheelset_deadband") return wheelset_deadband(cfg);
-    if (type == "wheelset_geometry") return wheelset_geometry(cfg);
-    if (type == "rayleigh") return rayleigh(cfg);
     if (type == "matrix") return matrix_model(cfg);
-    std::string known;
-    for (const auto& i : model_catalog()) known += (known.empty() ? "" : ", ") + i.type;
-    throw Error(cfg.where() + ": key 'model.type' = '" + type + "' is not a model (known: " + known + ")");
+    src = builtin_source(cfg, type);
+    return src.build(src.params);
   }();
-  m.set_parameter_value(positive(cfg, "model." + m.parameter()));
+  const double p0 = cfg.num("model." + m.parameter());
+  if (!(p0 > 0.0)) throw Error(cfg.where() + ": key 'model." + m.parameter() + "' = " + fmt(p0) + " must be > 0");
+  src.params.add({m.parameter(), p0, src.parameter_unit, "continuation parameter"});
+  m.set_source(std::move(src.params), src.build ? std::make_shared<const Builder>(std::move(src.build)) : nullptr);
   m.validate();
   return m;
 }

@@ -12,8 +12,8 @@
 
 namespace dfcont::optimize {
 
-using continuation::MatrixXd;
-using continuation::VectorXd;
+using core::MatrixXd;
+using core::VectorXd;
 using Ipopt::Index;
 using Ipopt::Number;
 
@@ -23,7 +23,7 @@ namespace {
 // Lagrangian by differences of its gradient (the problems are small: a handful of unknowns).
 class Nlp : public Ipopt::TNLP {
  public:
-  Nlp(const continuation::Problem& p, const VectorXd& x0, int index, const std::vector<continuation::Bound>& b,
+  Nlp(const core::Problem& p, const VectorXd& x0, int index, const std::vector<core::Bound>& b,
       double sign)
       : p_(p), s_(p.scale()), y0_(x0.cwiseQuotient(s_)), k_(index), sign_(sign), lo_(y0_.size()), hi_(y0_.size()) {
     const double inf = 2e19;
@@ -137,7 +137,7 @@ class Nlp : public Ipopt::TNLP {
                                       [&](Eigen::Index i) { return 1e-6 * std::max(1.0, std::fabs(y(i))); }, J);
   }
 
-  const continuation::Problem& p_;
+  const core::Problem& p_;
   VectorXd s_, y0_;
   Index k_;
   double sign_;
@@ -159,8 +159,8 @@ std::string status_text(Ipopt::ApplicationReturnStatus s) {
 
 }  // namespace
 
-MinimizeResult extremum(const continuation::Problem& p, const VectorXd& x0, int index,
-                        const std::vector<continuation::Bound>& bounds, const MinimizeOptions& o) {
+MinimizeResult extremum(const core::Problem& p, const VectorXd& x0, int index,
+                        const std::vector<core::Bound>& bounds, const MinimizeOptions& o) {
   if (index < 0 || index >= p.dim()) throw Error("extremum: unknown index " + std::to_string(index));
   Ipopt::SmartPtr<Nlp> nlp = new Nlp(p, x0, index, bounds, o.maximize ? -1.0 : 1.0);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();

@@ -1,9 +1,9 @@
 #include "dfcont/problems/forced_response.hpp"
 
 #include <cmath>
+#include <numbers>
 
 #include "dfcont/error.hpp"
-#include "dfcont/numerics/differences.hpp"
 
 namespace dfcont::problems {
 
@@ -159,47 +159,46 @@ ForcedStability slow_flow_stability(const ForcedResponse& fr, const VectorXd& x)
   const MatrixXd A = -real_form(T).partialPivLu().solve(fr.jacobian_X(Xv, w, AR));
   const auto ev = model::eigenvalues(A);
   ForcedStability s;
+  s.eigenvalues = ev;
   s.max_re = ev.front().real();
   s.stable = s.max_re < 0.0;
   return s;
 }
 
-FoldCurve::FoldCurve(const model::Model& m, VectorXcd shape)
-    : fr_(m, std::move(shape), Sweep::frequency, 1.0), n_(m.n()) {
-  scale_ = VectorXd::Ones(dim());
+core::Spectrum SlowFlow::operator()(const VectorXd& x) const {
+  const ForcedStability f = slow_flow_stability(fr_, x);
+  core::Spectrum sp = core::eigenvalue_spectrum(f.eigenvalues);
+  sp.diagnostics = {{"slow_flow_max_re", f.max_re}};
+  return sp;
 }
 
-void FoldCurve::residual(const VectorXd& x, VectorXd& F) const {
-  fr_.set_fixed(x(iAR()));
-  VectorXd Fr;
-  fr_.residual(x.head(2 * n_ + 1), Fr);
-  F.resize(2 * n_ + 1);
-  F.head(2 * n_) = Fr;
-  F(2 * n_) = fr_.jacobian_X(fr_.X(x), x(iw()), x(iAR())).determinant() / det_scale_;
+core::Layout ForcedResponse::layout() const {
+  core::Layout l;
+  for (const auto& d : m_.dofs()) l.add("Re_" + d, ""), l.add("Im_" + d, "");
+  l.add(sweep_ == Sweep::frequency ? "omega" : "input_amplitude", sweep_ == Sweep::frequency ? "rad/s" : "");
+  return l;
 }
 
-bool FoldCurve::jacobian(const VectorXd& x, MatrixXd& J) const {
-  return numerics::central_jacobian([&](const VectorXd& xx, VectorXd& F) { residual(xx, F); return true; }, x,
-                                    [&](Eigen::Index j) { return 1e-5 * scale_(j); }, J);
+double ForcedResponse::parameter(const std::string& name) const {
+  if (name != fixed_name()) throw Error("forced response: no fixed parameter '" + name + "' (it has " + fixed_name() + ")");
+  return fixed_;
 }
 
-std::string FoldCurve::invalid(const VectorXd& x) const {
-  if (!(x(iw()) > 0.0)) return "frequency reached zero";
-  if (!(x(iAR()) > 0.0)) return "input amplitude reached zero";
-  return {};
+void ForcedResponse::set_parameter(const std::string& name, double value) {
+  parameter(name);
+  fixed_ = value;
 }
 
-void FoldCurve::set_reference(const VectorXd& x) {
-  fr_.set_fixed(x(iAR()));
-  fr_.set_reference(x.head(2 * n_ + 1));
-  scale_.head(2 * n_ + 1) = fr_.scale();
-  scale_(iAR()) = std::fabs(x(iAR()));
-  // The determinant scales like (stiffness x amplitude-free)^(2n): normalise by the product of
-  // the Jacobian's column norms, so the extra equation is O(1) like the others.
-  const MatrixXd J = fr_.jacobian_X(fr_.X(x), x(iw()), x(iAR()));
-  double s = 1.0;
-  for (int j = 0; j < J.cols(); ++j) s *= std::max(J.col(j).norm(), 1e-300);
-  det_scale_ = s;
+std::vector<core::Column> ForcedResponse::columns() const {
+  std::vector<core::Column> c = {{"omega", "rad/s"}, {"frequency_hz", "Hz"}, {"input_amplitude", ""}, {"amplitude", ""}};
+  for (const auto& d : m_.dofs()) c.push_back({"amp_" + d, ""}), c.push_back({"phase_deg_" + d, "deg"});
+  return c;
+}
+
+void ForcedResponse::record(const VectorXd& x, std::vector<double>& row) const {
+  const VectorXcd Xv = X(x);
+  row = {w(x), w(x) / (2.0 * std::numbers::pi), AR(x), std::abs(Xv(out_))};
+  for (int j = 0; j < n_; ++j) row.push_back(std::abs(Xv(j))), row.push_back(std::arg(Xv(j)) * 180.0 / std::numbers::pi);
 }
 
 }  // namespace dfcont::problems

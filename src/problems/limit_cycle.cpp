@@ -2,12 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "dfcont/error.hpp"
 
 namespace dfcont::problems {
 
-LimitCycle::LimitCycle(const model::Model& m, int ref_dof) : m_(m), n_(m.n()), ref_(ref_dof) {
+LimitCycle::LimitCycle(const model::Model& m, int ref_dof) : m_(&m), n_(m.n()), ref_(ref_dof) {
   if (ref_ < 0 || ref_ >= n_) throw Error("limit cycle: reference DOF index out of range");
   scale_ = VectorXd::Ones(dim());
   row_scale_ = VectorXd::Ones(n_);
@@ -46,14 +47,14 @@ VectorXd LimitCycle::pack(const VectorXcd& Xin, double w, double p) const {
 
 std::vector<cplx> LimitCycle::gains(const model::Matrices& mats, const VectorXcd& X, double w) const {
   const VectorXcd z = model::element_inputs(mats, X, w);
-  std::vector<cplx> g(m_.elements.size());
-  for (std::size_t e = 0; e < g.size(); ++e) g[e] = m_.elements[e].element->sidf(std::abs(z(static_cast<int>(e))), w);
+  std::vector<cplx> g(m_->elements.size());
+  for (std::size_t e = 0; e < g.size(); ++e) g[e] = m_->elements[e].element->sidf(std::abs(z(static_cast<int>(e))), w);
   return g;
 }
 
 const model::Matrices& LimitCycle::matrices(double p) const {
   if (!(p == work_p_)) {
-    m_.at(p, work_);
+    m_->at(p, work_);
     work_p_ = p;
   }
   return work_;
@@ -66,9 +67,9 @@ void LimitCycle::residual(const VectorXd& x, VectorXd& F) const {
   // r = (K - w^2 M + jw C) X + sum_e N_e Z_e b_e, without forming the dynamic matrix.
   const VectorXcd z = model::element_inputs(work_, Xv, w);
   VectorXcd r = (work_.K - w * w * work_.M).cast<cplx>() * Xv + cplx(0.0, w) * (work_.C.cast<cplx>() * Xv);
-  for (std::size_t e = 0; e < m_.elements.size(); ++e) {
+  for (std::size_t e = 0; e < m_->elements.size(); ++e) {
     const cplx ze = z(static_cast<int>(e));
-    r += (m_.elements[e].element->sidf(std::abs(ze), w) * ze) * work_.b[e].cast<cplx>();
+    r += (m_->elements[e].element->sidf(std::abs(ze), w) * ze) * work_.b[e].cast<cplx>();
   }
   F.resize(2 * n_);
   for (int i = 0; i < n_; ++i) {
@@ -94,15 +95,15 @@ bool LimitCycle::jacobian(const VectorXd& x, MatrixXd& J) const {
   const VectorXcd Xv = X(x);
   matrices(p);
   if (!(p == dwork_p_)) {
-    m_.dp(p, dwork_);
+    m_->dp(p, dwork_);
     dwork_p_ = p;
   }
-  const std::size_t ne = m_.elements.size();
+  const std::size_t ne = m_->elements.size();
   const VectorXcd z = model::element_inputs(work_, Xv, w);
   std::vector<cplx> N(ne), dN(ne), dNw(ne);
   for (std::size_t e = 0; e < ne; ++e) {
     const double a = std::abs(z(static_cast<int>(e)));
-    const auto& el = *m_.elements[e].element;
+    const auto& el = *m_->elements[e].element;
     N[e] = el.sidf(a, w);
     dN[e] = a > 0.0 ? el.sidf_dA(a, w) : 0.0;
     dNw[e] = el.sidf_dw(a, w);
@@ -152,7 +153,7 @@ bool LimitCycle::jacobian(const VectorXd& x, MatrixXd& J) const {
 std::string LimitCycle::invalid(const VectorXd& x) const {
   if (!(x(iA()) > 0.0)) return "amplitude reached zero";
   if (!(x(iw()) > 0.0)) return "frequency reached zero";
-  if (!(x(ip()) > 0.0)) return m_.parameter() + " reached zero";
+  if (!(x(ip()) > 0.0)) return m_->parameter() + " reached zero";
   return {};
 }
 
@@ -170,7 +171,7 @@ void LimitCycle::set_reference(const VectorXd& x) {
   scale_(ip()) = std::fabs(x(ip()));
   scale_(iA()) = A;
   // Equation rows in units of the linear dynamic stiffness times the DOF amplitudes.
-  const model::Matrices mats = m_.at(x(ip()));
+  const model::Matrices mats = m_->at(x(ip()));
   const double w = x(iw());
   for (int i = 0; i < n_; ++i) {
     double s = 0.0;
@@ -181,19 +182,64 @@ void LimitCycle::set_reference(const VectorXd& x) {
   }
 }
 
-namespace {
-// Eigenvalue of the quasi-linear state matrix closest to j*w, and the largest real part of the others.
-std::pair<cplx, double> critical(const model::Matrices& mats, double w, const std::vector<cplx>& g) {
-  const auto ev = model::eigenvalues(model::state_matrix(mats, w, g));
-  std::size_t best = 0;
-  for (std::size_t i = 1; i < ev.size(); ++i)
-    if (std::abs(ev[i] - cplx(0, w)) < std::abs(ev[best] - cplx(0, w))) best = i;
-  double other = -1e300;
-  for (std::size_t i = 0; i < ev.size(); ++i) {
-    if (i == best || std::abs(ev[i] - std::conj(ev[best])) < 1e-9 * (1 + std::abs(ev[best]))) continue;
-    other = std::max(other, ev[i].real());
+core::Layout LimitCycle::layout() const {
+  core::Layout l;
+  for (int j = 0; j < n_; ++j) {
+    if (j == ref_) continue;
+    l.add("Re_" + m_->dofs()[static_cast<std::size_t>(j)], "");
+    l.add("Im_" + m_->dofs()[static_cast<std::size_t>(j)], "");
   }
-  return {ev[best], other};
+  l.add("omega", "rad/s");
+  l.add(m_->parameter(), m_->parameters().has(m_->parameter()) ? m_->parameters().at(m_->parameter()).unit : "");
+  l.add("amplitude", "");
+  return l;
+}
+
+std::vector<std::string> LimitCycle::parameters() const {
+  std::vector<std::string> names;
+  for (const auto& p : m_->parameters().all())
+    if (p.name != m_->parameter()) names.push_back(p.name);
+  return names;
+}
+
+double LimitCycle::parameter(const std::string& name) const {
+  if (name == m_->parameter()) throw Error("limit cycle: '" + name + "' is an unknown of the problem, not a fixed parameter");
+  return m_->parameters().get(name);
+}
+
+void LimitCycle::set_parameter(const std::string& name, double value) {
+  if (parameter(name) == value) return;
+  model::Model next = m_->with(name, value);
+  moved_ = std::move(next);
+  m_ = &*moved_;
+  work_p_ = dwork_p_ = std::numeric_limits<double>::quiet_NaN();  // cached matrices belong to the old model
+}
+
+std::vector<core::Column> LimitCycle::columns() const {
+  const core::Layout l = layout();
+  std::vector<core::Column> c = {{m_->parameter(), l[ip()].unit}, {"amplitude", ""}, {"frequency_hz", "Hz"}, {"omega", "rad/s"}};
+  for (const auto& d : m_->dofs()) c.push_back({"amp_" + d, ""}), c.push_back({"phase_deg_" + d, "deg"});
+  return c;
+}
+
+void LimitCycle::record(const VectorXd& x, std::vector<double>& row) const {
+  const VectorXcd Xv = X(x);
+  row = {x(ip()), x(iA()), x(iw()) / (2.0 * std::numbers::pi), x(iw())};
+  for (int j = 0; j < n_; ++j) row.push_back(std::abs(Xv(j))), row.push_back(std::arg(Xv(j)) * 180.0 / std::numbers::pi);
+}
+
+namespace {
+// Eigenvalues of the quasi-linear state matrix and the index of the one closest to j*w.
+struct Critical {
+  std::vector<cplx> ev;
+  std::size_t best = 0;
+};
+Critical critical(const model::Matrices& mats, double w, const std::vector<cplx>& g) {
+  Critical c;
+  c.ev = model::eigenvalues(model::state_matrix(mats, w, g));
+  for (std::size_t i = 1; i < c.ev.size(); ++i)
+    if (std::abs(c.ev[i] - cplx(0, w)) < std::abs(c.ev[c.best] - cplx(0, w))) c.best = i;
+  return c;
 }
 }  // namespace
 
@@ -203,14 +249,31 @@ Stability table41_stability(const LimitCycle& lc, const VectorXd& x, double xi) 
   const VectorXcd X = lc.X(x);
   Stability s;
   // The other eigenvalues move by O(xi) with the perturbation: read them off the A(1 + xi) solve.
-  const auto plus = critical(mats, w, lc.gains(mats, X * (1 + xi), w));
-  s.re_plus = plus.first.real();
-  s.re_minus = critical(mats, w, lc.gains(mats, X * (1 - xi), w)).first.real();
-  s.other_max_re = plus.second;
+  const Critical plus = critical(mats, w, lc.gains(mats, X * (1 + xi), w));
+  const cplx c = plus.ev[plus.best];
+  s.re_plus = c.real();
+  const Critical minus = critical(mats, w, lc.gains(mats, X * (1 - xi), w));
+  s.re_minus = minus.ev[minus.best].real();
+  s.eigenvalues = plus.ev;
+  s.other_max_re = -1e300;
+  for (std::size_t i = 0; i < plus.ev.size(); ++i) {
+    if (i == plus.best || std::abs(plus.ev[i] - std::conj(c)) < 1e-9 * (1 + std::abs(c))) continue;
+    s.others.push_back(plus.ev[i]);
+    s.other_max_re = std::max(s.other_max_re, plus.ev[i].real());
+  }
   const bool cycle_stable = s.re_plus < 0.0 && s.re_minus > 0.0;
   s.stable = cycle_stable && s.other_max_re < 0.0;
   s.verdict = s.stable ? "stable" : (cycle_stable ? "unstable (other mode)" : "unstable");
   return s;
+}
+
+core::Spectrum Table41::operator()(const VectorXd& x) const {
+  const problems::Stability s = table41_stability(lc_, x, xi_);
+  std::vector<double> margins = {s.re_plus, -s.re_minus};
+  for (const cplx& e : s.others) margins.push_back(e.real());
+  core::Spectrum sp = core::make_spectrum(core::Spectrum::Kind::eigenvalues, s.eigenvalues, std::move(margins));
+  sp.diagnostics = {{"re_lambda_plus", s.re_plus}, {"re_lambda_minus", s.re_minus}};
+  return sp;
 }
 
 EigenStart eigen_method(const LimitCycle& lc, double A, VectorXcd X, double w, double p, double plo, double phi,

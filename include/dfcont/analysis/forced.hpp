@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "dfcont/core/branch_record.hpp"
 #include "dfcont/io/case_file.hpp"
 #include "dfcont/model/model.hpp"
 #include "dfcont/problems/forced_response.hpp"
@@ -19,52 +20,23 @@ struct ForcedOptions {
   double AR_max = 0.0;                // largest input amplitude (amplitude sweep, fold curve)
   int output_dof = 0;                 // the DOF whose amplitude is reported and plotted
   std::vector<double> shape;          // weight of each input (default: all 1)
-  int max_points = 2000;
-  double h0 = 0.02, hmax = 0.1, tol = 1e-12;
+  core::Options steps = defaults();   // h0, hmin, hmax, tol, max_points
   bool quiet = false;
+  static core::Options defaults();
   static ForcedOptions read(io::CaseConfig& cfg, const model::Model& m);
 };
 
-struct ForcedPoint {
-  int branch = 0;
-  double w = 0.0, AR = 0.0, amplitude = 0.0, residual = 0.0;
-  model::VectorXcd X;
-  problems::ForcedStability stability;
-};
+// Forced-response branches as a branch record: columns omega, frequency_hz, input_amplitude,
+// amplitude (output DOF), amp_/phase_deg_ per DOF; slow-flow spectrum per row; folds of a
+// frequency sweep classified jump_up / jump_down (with jumps_to_amplitude) where a stable
+// solution lies at the same frequency, plain folds otherwise. One branch per fixed value.
+// Results: peak_frequency, peak_amplitude, peak_input_amplitude; per branch hysteresis_from/to.
+core::BranchRecord trace_forced(const model::Model& m, const ForcedOptions& o);
 
-struct Jump {
-  double w = 0.0, AR = 0.0, amplitude = 0.0;
-  std::string kind;  // "jump_up" | "jump_down" (frequency sweep), "fold" otherwise
-  model::VectorXcd X;
-  double to = 0.0;   // amplitude the response jumps to (jumps only)
-};
-
-struct ForcedBranch {
-  double AR_or_w = 0.0;  // the fixed value
-  int points = 0;
-  std::string stop_reason;
-};
-
-struct ForcedResult {
-  std::vector<ForcedPoint> points;
-  std::vector<Jump> folds;
-  std::vector<ForcedBranch> branches;
-  ForcedPoint peak;  // largest response amplitude over all points
-};
-
-ForcedResult trace_forced(const model::Model& m, const ForcedOptions& o);
-
-// Fold curve in (w, A_R) from the folds of a frequency sweep; the cusp is its lowest A_R.
-struct FoldCurvePoint {
-  double w = 0.0, AR = 0.0, amplitude = 0.0;
-};
-struct FoldCurveResult {
-  std::vector<FoldCurvePoint> points;
-  bool cusp_found = false;
-  FoldCurvePoint cusp;
-  std::vector<std::string> stop_reasons;
-};
-FoldCurveResult fold_curve(const model::Model& m, const ForcedOptions& o);
+// Fold (jump) curve in (w, A_R) from the first fold of a frequency sweep, by the core's
+// fold-augmented problem; its turning point in A_R is the cusp (results cusp_frequency,
+// cusp_input_amplitude, cusp_amplitude).
+core::BranchRecord fold_curve(const model::Model& m, const ForcedOptions& o);
 
 struct ForcedCase {
   model::Model model;

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "dfcont/continuation/continuation.hpp"
+#include "dfcont/core/branch_record.hpp"
 #include "dfcont/io/case_file.hpp"
 #include "dfcont/model/model.hpp"
 #include "dfcont/problems/limit_cycle.hpp"
@@ -19,46 +19,23 @@ struct HuntingOptions {
   std::vector<double> A_start;         // start amplitudes (empty: just above the Hopf point)
   double p_start = 0.0;                // > 0: start at this parameter instead (A_start[0] is the guess)
   int ref_dof = 0;
-  int max_points = 400;
-  double h0 = 0.05, hmax = 0.25, tol = 1e-12, xi = 1e-4;
+  core::Options steps = defaults();  // h0, hmin, hmax, tol (scaled residual), max_points
+  double xi = 1e-4;                  // Table 4-1 perturbation
   bool quiet = false;
+  static core::Options defaults();
   static HuntingOptions read(io::CaseConfig& cfg, const std::string& section);
 };
 
-struct LocusPoint {
-  int branch = 0;
-  continuation::VectorXd x;  // limit-cycle unknowns
-  double p = 0.0, A = 0.0, w = 0.0, residual = 0.0;
-  model::VectorXcd X;
-  problems::Stability stability;
-};
-
-struct FoldPoint {
-  double p, A, w;
-};
-
-struct BranchInfo {
-  int points = 0;
-  std::string direction, stop_reason;
-  double start_amplitude = 0.0;
-};
-
-struct HuntingResult {
-  model::HopfPoint linear;          // linear model's critical parameter and frequency
-  std::vector<LocusPoint> points;   // all converged points, branch by branch
-  std::vector<FoldPoint> folds;
-  std::vector<BranchInfo> branches;
-  double nonlinear_critical = 0.0;  // lowest parameter over all limit cycles found
-  bool any = false;
-  int residual_evals = 0, newton_total = 0;
-};
-
-HuntingResult trace_hunting(const model::Model& m, const HuntingOptions& o);
+// A hunting locus as a branch record: columns PARAMETER, amplitude, frequency_hz, omega,
+// amp_/phase_deg_ per DOF; Table 4-1 spectrum per row; folds and stability changes as labelled
+// rows; one branch per start amplitude, traced both ways. Results: linear_critical_speed,
+// linear_frequency (Hz), nonlinear_critical_speed (lowest parameter of any limit cycle found).
+core::BranchRecord trace_hunting(const model::Model& m, const HuntingOptions& o);
 
 // The seed's eigenvalue/eigenvector method (section 4.3) stepped over `steps` amplitudes from
 // A_start[0] to A_max: one branch parameterised by amplitude; folds in the parameter are
 // reported where its increments change sign (to the resolution of the amplitude grid).
-HuntingResult eigen_hunting(const model::Model& m, const HuntingOptions& o, int steps);
+core::BranchRecord eigen_hunting(const model::Model& m, const HuntingOptions& o, int steps);
 
 // Nonlinear critical speed without tracing: Ipopt minimises the parameter over the DF
 // limit-cycle equations with the amplitude free in [max(A_min, 1e-3 A_max), A_max] (issue 3).
@@ -71,6 +48,14 @@ struct CriticalPoint {
   std::string status;
 };
 CriticalPoint ipopt_critical(const model::Model& m, const HuntingOptions& o);
+
+// The nonlinear critical speed (the lowest fold of the hunting locus) continued in a second
+// model parameter `name` over [lo, hi], by the core's fold-augmented problem. Columns: `name`,
+// then the locus columns at the fold. Results: start_fold_speed, start_value.
+core::BranchRecord hunting_fold_curve(const model::Model& m, const HuntingOptions& o, const std::string& name,
+                                      double lo, double hi);
+// The lowest located fold of a hunting record (its row), or nullptr when the locus has none.
+const core::Row* lowest_fold(const core::BranchRecord& r, const model::Model& m);
 
 // A hunting case file read whole: model, [hunting] options, every key checked.
 struct HuntingCase {

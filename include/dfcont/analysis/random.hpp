@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "dfcont/core/branch_record.hpp"
 #include "dfcont/io/case_file.hpp"
 #include "dfcont/problems/random_response.hpp"
 
@@ -41,17 +42,13 @@ struct RandomResult {
 
 RandomResult random_response(const model::Model& m, const RandomOptions& o);
 
+// The point solution as a record for the writer: rows are the PSD grid (omega, S_<dof>,
+// S_<dof>_ddot, S_input_<element>), results the sigmas of both solvers and every rms.
+core::BranchRecord random_record(const model::Model& m, const RandomOptions& o, const RandomResult& r);
+
 // The fixed point continued in the model parameter (speed; the track spectrum scales with it)
 // by the continuation core: unknowns [log sigma..., p], equations log(computed) - log(assumed).
-struct RandomBranchPoint {
-  double p = 0.0;
-  Eigen::VectorXd sigma;
-};
-struct RandomBranch {
-  std::vector<RandomBranchPoint> points;
-  std::vector<std::string> stop_reasons;
-  int folds = 0;
-};
-RandomBranch random_branch(const model::Model& m, const RandomOptions& o, double p_lo, double p_hi);
+// Columns: the parameter, then one sigma per unknown.
+core::BranchRecord random_branch(const model::Model& m, const RandomOptions& o, double p_lo, double p_hi);
 
 }  // namespace dfcont::analysis

@@ -54,9 +54,9 @@ struct Validation {
 // Indices of n points spread along a branch, with the points next to each fold included.
 std::vector<std::size_t> pick_points(std::size_t count, const std::vector<std::size_t>& near_folds, int n);
 
-Validation validate_hunting(const model::Model& m, const HuntingOptions& ho, const HuntingResult& df,
+Validation validate_hunting(const model::Model& m, const HuntingOptions& ho, const core::BranchRecord& df,
                             const SimSettings& s, int n);
-Validation validate_forced(const model::Model& m, const ForcedOptions& fo, const ForcedResult& df,
+Validation validate_forced(const model::Model& m, const ForcedOptions& fo, const core::BranchRecord& df,
                            const SimSettings& s, int n);
 
 // Monte Carlo of a random case: sample paths of the input (seeded), CVODE runs of the exact

@@ -3,6 +3,7 @@
 // returns the process exit code; user errors are dfcont::Error, printed by main.
 #include <boost/program_options.hpp>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,18 @@ const std::vector<Command>& commands();
 boost::program_options::variables_map parse_args(const std::vector<std::string>& args,
                                                  const boost::program_options::options_description& opts,
                                                  const std::string& positional_name, std::string& positional);
+
+// What every CASE command shares: the case path, --set overrides, --out, --quiet.
+struct CaseArgs {
+  std::string case_path, out_dir;
+  std::vector<std::string> sets;
+  bool quiet = false;
+  boost::program_options::variables_map vm;
+};
+// Adds --help, --set, --out and --quiet to `own`, parses, and prints `own` with `help_tail`
+// for --help (then returns nothing). A missing CASE is an error naming the command.
+std::optional<CaseArgs> parse_case_args(const std::string& command, const std::vector<std::string>& args,
+                                        boost::program_options::options_description& own, const std::string& help_tail);
 
 int run_df(const std::vector<std::string>& args);
 int run_hunting(const std::vector<std::string>& args);

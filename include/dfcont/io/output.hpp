@@ -43,6 +43,8 @@ class Json {
   static Json array() { Json j; j.v_ = Array{}; return j; }
   Json& set(const std::string& key, Json value);  // object
   Json& push(Json value);                          // array
+  bool is_object() const { return std::holds_alternative<Object>(v_); }
+  const Object& items() const { return std::get<Object>(v_); }  // object
   std::string dump(int indent = 2) const;
 
  private:

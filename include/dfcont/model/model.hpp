@@ -7,9 +7,12 @@
 // exact nonlinear ODE (time integration).
 #include <Eigen/Dense>
 #include <complex>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "dfcont/core/parameters.hpp"
 #include "dfcont/elements/element.hpp"
 
 namespace dfcont::model {
@@ -49,6 +52,11 @@ struct Matrices {
   std::vector<VectorXd> g, gd;    // per element, size inputs
 };
 
+class Model;
+// Builds a model from its named parameters (a built-in model's or, later, a case's own
+// definition); the same builder gives the model at any other parameter values.
+using Builder = std::function<Model(const core::ParameterSet&)>;
+
 class Model {
  public:
   Model(std::string name, std::vector<std::string> dofs, std::string parameter, std::string units);
@@ -58,7 +66,13 @@ class Model {
   const std::string& parameter() const { return parameter_; }
   const std::string& units() const { return units_; }
   double parameter_value() const { return p0_; }
-  void set_parameter_value(double p) { p0_ = p; }
+  void set_parameter_value(double p);
+  // Named parameters the model was built from (its continuation parameter among them).
+  const core::ParameterSet& parameters() const { return params_; }
+  void set_source(core::ParameterSet params, std::shared_ptr<const Builder> builder);
+  // The model at another value of one named parameter: the continuation parameter just moves;
+  // any other is rebuilt from the builder (an error names the parameter when it cannot be).
+  Model with(const std::string& name, double value) const;
 
   AffineMatrix M, C, K;
   std::vector<ElementTerm> elements;
@@ -81,6 +95,8 @@ class Model {
   std::string name_, units_, parameter_;
   std::vector<std::string> dofs_;
   double p0_ = 0.0;
+  core::ParameterSet params_;
+  std::shared_ptr<const Builder> builder_;
 };
 
 // Complex amplitude of each element input for q = Re(X e^{jwt}).

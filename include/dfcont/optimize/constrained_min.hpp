@@ -2,11 +2,11 @@
 // Ipopt over a continuation problem: extremum of one unknown on the solution set
 // F(x) = 0, with bounds on chosen unknowns. For a limit-cycle problem, min of the
 // speed is the nonlinear critical speed (the lowest fold), found without tracing.
-// Generic: knows only continuation::Problem.
+// Generic: knows only core::Problem.
 #include <string>
 #include <vector>
 
-#include "dfcont/continuation/continuation.hpp"
+#include "dfcont/core/continuation.hpp"
 
 namespace dfcont::optimize {
 
@@ -19,14 +19,14 @@ struct MinimizeOptions {
 
 struct MinimizeResult {
   bool ok = false;
-  continuation::VectorXd x;
+  core::VectorXd x;
   int iterations = 0;
   double residual = 0.0;  // max |F(x)| at the returned point
   std::string status;     // Ipopt's status, or why the result was rejected
 };
 
 // Min (or max) of x[index] subject to F(x) = 0 and the bounds, from x0 (which need not solve F).
-MinimizeResult extremum(const continuation::Problem& p, const continuation::VectorXd& x0, int index,
-                        const std::vector<continuation::Bound>& bounds, const MinimizeOptions& o = {});
+MinimizeResult extremum(const core::Problem& p, const core::VectorXd& x0, int index,
+                        const std::vector<core::Bound>& bounds, const MinimizeOptions& o = {});
 
 }  // namespace dfcont::optimize

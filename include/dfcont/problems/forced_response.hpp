@@ -7,19 +7,19 @@
 #include <string>
 #include <vector>
 
-#include "dfcont/continuation/continuation.hpp"
+#include "dfcont/core/continuation.hpp"
 #include "dfcont/model/model.hpp"
 
 namespace dfcont::problems {
 
-using continuation::MatrixXd;
-using continuation::VectorXd;
+using core::MatrixXd;
+using core::VectorXd;
 using model::cplx;
 using model::VectorXcd;
 
 enum class Sweep { frequency, amplitude };
 
-class ForcedResponse : public continuation::Problem {
+class ForcedResponse : public core::Problem {
  public:
   // `shape`: complex weight of each input (unit amplitude A_R); `fixed`: the value of the
   // parameter that is not swept (A_R for a frequency sweep, w for an amplitude sweep).
@@ -30,6 +30,15 @@ class ForcedResponse : public continuation::Problem {
   std::string invalid(const VectorXd& x) const override;
   // Follows the response magnitude of each DOF (it grows by orders of magnitude at resonance).
   bool rescale(const VectorXd& x, const VectorXd& current, VectorXd& next) const override;
+  core::Layout layout() const override;
+  // The parameter not swept: "input_amplitude" (frequency sweep) or "omega" (amplitude sweep).
+  std::vector<std::string> parameters() const override { return {fixed_name()}; }
+  double parameter(const std::string& name) const override;
+  void set_parameter(const std::string& name, double value) override;
+  // omega, frequency_hz, input_amplitude, amplitude (of the output DOF), amp_/phase_deg_ per DOF.
+  std::vector<core::Column> columns() const override;
+  void record(const VectorXd& x, std::vector<double>& row) const override;
+  void set_output(int dof) { out_ = dof; }
 
   int ifree() const { return 2 * n_; }
   double w(const VectorXd& x) const { return sweep_ == Sweep::frequency ? x(ifree()) : fixed_; }
@@ -38,6 +47,7 @@ class ForcedResponse : public continuation::Problem {
   VectorXd pack(const VectorXcd& X, double free_value) const;
   Sweep sweep() const { return sweep_; }
   void set_fixed(double v) { fixed_ = v; }
+  std::string fixed_name() const { return sweep_ == Sweep::frequency ? "input_amplitude" : "omega"; }
   double fixed() const { return fixed_; }
   const model::Model& model() const { return m_; }
   const VectorXcd& shape() const { return shape_; }
@@ -56,6 +66,7 @@ class ForcedResponse : public continuation::Problem {
   VectorXcd shape_;
   Sweep sweep_;
   double fixed_;
+  int out_ = 0;
   VectorXd scale_;
   double row_scale_ = 1.0;
   mutable model::Matrices work_;
@@ -67,29 +78,19 @@ class ForcedResponse : public continuation::Problem {
 struct ForcedStability {
   bool stable = false;
   double max_re = 0.0;  // largest real part of the slow-flow eigenvalues
+  std::vector<cplx> eigenvalues;
 };
 ForcedStability slow_flow_stability(const ForcedResponse& fr, const VectorXd& x);
 
-// Fold curve in (w, A_R): the forced equations plus det(dr/dX) = 0 (scaled). Unknowns
-// [Re X, Im X, w, A_R]: a curve of jump points; its turning point in A_R is the cusp.
-class FoldCurve : public continuation::Problem {
+// The slow flow behind the core's stability interface: its eigenvalues; diagnostic slow_flow_max_re.
+class SlowFlow : public core::Stability {
  public:
-  FoldCurve(const model::Model& m, VectorXcd shape);
-  int dim() const override { return 2 * n_ + 2; }
-  void residual(const VectorXd& x, VectorXd& F) const override;
-  VectorXd scale() const override { return scale_; }
-  std::string invalid(const VectorXd& x) const override;
-  // Central differences with a step suited to the determinant row (itself from differences).
-  bool jacobian(const VectorXd& x, MatrixXd& J) const override;
-  int iw() const { return 2 * n_; }
-  int iAR() const { return 2 * n_ + 1; }
-  void set_reference(const VectorXd& x);
+  explicit SlowFlow(const ForcedResponse& fr) : fr_(fr) {}
+  std::string name() const override { return "slow flow"; }
+  core::Spectrum operator()(const VectorXd& x) const override;
 
  private:
-  mutable ForcedResponse fr_;
-  int n_;
-  VectorXd scale_;
-  double det_scale_ = 1.0;
+  const ForcedResponse& fr_;
 };
 
 }  // namespace dfcont::problems

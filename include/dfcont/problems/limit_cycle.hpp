@@ -5,20 +5,21 @@
 // The reference DOF carries the phase and the amplitude: X_r = A, real.
 // Unknowns x = [Re X_j, Im X_j for j != r, w, p, A].
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
-#include "dfcont/continuation/continuation.hpp"
+#include "dfcont/core/continuation.hpp"
 #include "dfcont/model/model.hpp"
 
 namespace dfcont::problems {
 
-using continuation::MatrixXd;
-using continuation::VectorXd;
+using core::MatrixXd;
+using core::VectorXd;
 using model::cplx;
 using model::VectorXcd;
 
-class LimitCycle : public continuation::Problem {
+class LimitCycle : public core::Problem {
  public:
   LimitCycle(const model::Model& m, int ref_dof);
   int dim() const override { return 2 * n_ + 1; }
@@ -27,6 +28,14 @@ class LimitCycle : public continuation::Problem {
   bool jacobian(const VectorXd& x, MatrixXd& J) const override;
   VectorXd scale() const override { return scale_; }
   std::string invalid(const VectorXd& x) const override;
+  core::Layout layout() const override;
+  // Every model parameter but the continuation parameter (an unknown); moving one rebuilds the model.
+  std::vector<std::string> parameters() const override;
+  double parameter(const std::string& name) const override;
+  void set_parameter(const std::string& name, double value) override;
+  // parameter, amplitude, frequency_hz, omega, amp_/phase_deg_ of every DOF.
+  std::vector<core::Column> columns() const override;
+  void record(const VectorXd& x, std::vector<double>& row) const override;
 
   int iw() const { return 2 * (n_ - 1); }
   int ip() const { return 2 * (n_ - 1) + 1; }
@@ -36,14 +45,15 @@ class LimitCycle : public continuation::Problem {
   std::vector<cplx> gains(const model::Matrices& mats, const VectorXcd& X, double w) const;
   // Sets typical magnitudes from a point (used for scaling the unknowns and the equations).
   void set_reference(const VectorXd& x);
-  const model::Model& model() const { return m_; }
+  const model::Model& model() const { return *m_; }
   // The model's matrices at p, evaluated once per parameter value (residual, Jacobian and the
   // stability verdict at one point share them; the model must not change during a trace).
   const model::Matrices& matrices(double p) const;
   int ref() const { return ref_; }
 
  private:
-  const model::Model& m_;
+  const model::Model* m_;
+  std::optional<model::Model> moved_;  // the model rebuilt at other parameter values
   int n_, ref_;
   VectorXd scale_, row_scale_;
   mutable model::Matrices work_, dwork_;  // scratch: an adapter serves one trace at a time
@@ -52,14 +62,31 @@ class LimitCycle : public continuation::Problem {
   void put_column(MatrixXd& J, int col, const VectorXcd& r) const;
 };
 
-// Seed Table 4-1 verdict from perturbing the amplitude by +-xi (relative).
+// Seed Table 4-1 verdict (the amplitude-perturbation rule) from perturbing the amplitude by
+// +-xi (relative): the critical eigenvalue must move left for a larger and right for a smaller
+// amplitude, and every other eigenvalue be stable.
 struct Stability {
   bool stable = false;
   double re_plus = 0.0, re_minus = 0.0;  // real part of the critical eigenvalue at A(1 +- xi)
   double other_max_re = 0.0;             // largest real part among the other eigenvalues
+  std::vector<cplx> eigenvalues;         // all, at A(1 + xi)
+  std::vector<cplx> others;              // without the critical pair
   std::string verdict;                   // "stable", "unstable", "unstable (other mode)"
 };
 Stability table41_stability(const LimitCycle& lc, const VectorXd& x, double xi = 1e-4);
+
+// Table 4-1 behind the core's stability interface: margins re_plus, -re_minus and the real
+// parts of the other eigenvalues; diagnostics re_lambda_plus, re_lambda_minus.
+class Table41 : public core::Stability {
+ public:
+  Table41(const LimitCycle& lc, double xi) : lc_(lc), xi_(xi) {}
+  std::string name() const override { return "table 4-1"; }
+  core::Spectrum operator()(const VectorXd& x) const override;
+
+ private:
+  const LimitCycle& lc_;
+  double xi_;
+};
 
 // The seed's eigenvalue/eigenvector method (section 4.3) at a fixed amplitude A:
 // gains from the current eigenvector, parameter moved until the least damped pair

@@ -1,4 +1,4 @@
-#include "dfcont/continuation/continuation.hpp"
+#include "dfcont/core/continuation.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 
 #include "dfcont/error.hpp"
 
-namespace dfcont::continuation {
+namespace dfcont::core {
 
 namespace {
 
@@ -128,6 +128,7 @@ class Tracer {
     const int m = sp_.p.dim();
     if (x0.size() != m) throw Error("continuation: start vector has " + std::to_string(x0.size()) +
                                     " unknowns, the problem has " + std::to_string(m));
+    if (fixed < 0 || fixed >= m) throw Error("continuation: the held unknown " + std::to_string(fixed) + " is not one of " + std::to_string(m));
     VectorXd a = VectorXd::Zero(m);
     a(fixed) = 1.0;
     const VectorXd y0 = sp_.y(x0);
@@ -141,7 +142,7 @@ class Tracer {
     if (dir.norm() == 0.0) dir = VectorXd::Unit(m, fixed == 0 ? 1 : 0);
     VectorXd t = null_vector(sp_, c.x, dir.normalized());
     if (t.dot(dir) < 0.0) t = -t;
-    push(b, c, t);
+    push(b, c, t, spectrum(sp_.x(c.x)));
     double h = o_.h0;
     const std::string why = loop(b, h);
     b.stop_reason = why;
@@ -150,14 +151,12 @@ class Tracer {
   }
 
  private:
-  void push(Branch& b, const Correction& c, const VectorXd& t) {
-    Point pt;
-    pt.x = sp_.x(c.x);
-    pt.tangent = t;
-    pt.residual = c.residual;
-    pt.newton = c.iterations;
+  Spectrum spectrum(const VectorXd& x) const { return o_.stability ? (*o_.stability)(x) : Spectrum{}; }
+
+  void push(Branch& b, const Correction& c, const VectorXd& t, Spectrum s) {
+    b.points.push_back(make_point(c, t));
+    b.points.back().spectrum = std::move(s);
     b.newton_total += c.iterations;
-    b.points.push_back(pt);
     ys_.push_back(c.x);
   }
 
@@ -169,7 +168,7 @@ class Tracer {
   // Locates a sign change of g(corrected point, its tangent) for s in (0, h].
   template <class G>
   std::optional<std::pair<Correction, VectorXd>> locate(const VectorXd& y, const VectorXd& t, double h, double g0,
-                                                        double gh, const G& g) {
+                                                        double gh, const G& g, double ftol = 1e-12, double stol = 1e-12) {
     double a = 0.0, b = h, fa = g0, fb = gh;
     std::optional<std::pair<Correction, VectorXd>> best;
     for (int it = 0; it < 60; ++it) {
@@ -180,7 +179,7 @@ class Tracer {
       const VectorXd ts = null_vector(sp_, c.x, t);
       const double fs = g(c.x, ts);
       best = std::make_pair(c, ts);
-      if (std::fabs(fs) < 1e-12 || b - a < 1e-12 * h) return best;
+      if (std::fabs(fs) < ftol || b - a < stol * h) return best;
       if ((fs < 0.0) == (fa < 0.0)) {
         a = s, fa = fs;
         fb *= 0.5;  // Illinois step keeps the bracket shrinking from both sides
@@ -190,6 +189,38 @@ class Tracer {
       }
     }
     return best;
+  }
+
+  // Runs every monitor on the step from the last point to (c, tn); returns a stop reason when
+  // a stopping monitor fired (its located point is then the branch's last).
+  std::optional<std::string> monitor(Branch& b, const VectorXd& y, const VectorXd& t, double h, const Correction& c,
+                                     const VectorXd& tn, const Spectrum& sn) {
+    const Point& prev = b.points.back();
+    const VectorXd xn = sp_.x(c.x), xa = prev.x;
+    const Spectrum sa = prev.spectrum;
+    const Sample a{xa, t, &sa}, e{xn, tn, &sn};
+    for (const MonitorPtr& mon : o_.monitors) {
+      if (!mon->crossed(a, e)) continue;
+      auto g = [&](const VectorXd& yc, const VectorXd& ts) {
+        const VectorXd xc = sp_.x(yc);
+        const Spectrum sc = mon->needs_spectrum() ? spectrum(xc) : Spectrum{};
+        return mon->test(Sample{xc, ts, &sc}, a, e);
+      };
+      const double ga = mon->test(a, a, e), gb = mon->test(e, a, e);
+      const auto f = locate(y, t, h, ga, gb, g, mon->tolerance(ga, gb), mon->bracket());
+      if (f) {
+        Point sp = make_point(f->first, f->second);
+        sp.spectrum = spectrum(sp.x);
+        if (mon->stops()) {
+          push(b, f->first, f->second, sp.spectrum);
+          b.specials.push_back({mon->kind(), mon->name(), sp, b.points.size() - 1, true});
+        } else {
+          b.specials.push_back({mon->kind(), mon->name(), sp, b.points.size() - 1, false});
+        }
+      }
+      if (mon->stops()) return mon->stop_reason(e);
+    }
+    return std::nullopt;
   }
 
   std::string loop(Branch& b, double h) {
@@ -210,35 +241,9 @@ class Tracer {
       }
       const VectorXd xn = sp_.x(c.x);
       if (const std::string bad = sp_.p.invalid(xn); !bad.empty()) return bad;
-      // Folds in the chosen component.
-      if (o_.fold_index >= 0 && (tn(o_.fold_index) < 0.0) != (t(o_.fold_index) < 0.0)) {
-        const int k = o_.fold_index;
-        auto f = locate(y, t, h, t(k), tn(k), [k](const VectorXd&, const VectorXd& ts) { return ts(k); });
-        if (f) b.specials.push_back({"fold", make_point(f->first, f->second), b.points.size() - 1});
-      }
-      for (const auto& ev : o_.events) {
-        const double g0 = ev.g(sp_.x(y)), g1 = ev.g(xn);
-        if ((g0 < 0.0) == (g1 < 0.0)) continue;
-        auto f = locate(y, t, h, g0, g1, [&](const VectorXd& yc, const VectorXd&) { return ev.g(sp_.x(yc)); });
-        if (f) b.specials.push_back({"event:" + ev.name, make_point(f->first, f->second), b.points.size() - 1});
-        if (ev.stop) {
-          if (f) push(b, f->first, f->second);
-          return "event " + ev.name;
-        }
-      }
-      for (const auto& bd : o_.bounds) {
-        const double v = xn(bd.index);
-        if (v >= bd.lo && v <= bd.hi) continue;
-        const double edge = v < bd.lo ? bd.lo : bd.hi;
-        auto g = [&](const VectorXd& yc) { return sp_.x(yc)(bd.index) - edge; };
-        auto f = locate(y, t, h, g(y), g(c.x), [&](const VectorXd& yc, const VectorXd&) { return g(yc); });
-        if (f) {
-          push(b, f->first, f->second);
-          b.specials.push_back({"bound", b.points.back(), b.points.size() - 1});
-        }
-        return "reached " + (bd.name.empty() ? "unknown " + std::to_string(bd.index) : bd.name) + " = " + fmt(edge);
-      }
-      push(b, c, tn);
+      Spectrum sn = spectrum(xn);
+      if (auto stop = monitor(b, y, t, h, c, tn, sn)) return *stop;
+      push(b, c, tn, std::move(sn));
       rescale(b, xn);
       if (o_.detect_loop && b.points.size() > 8 && (c.x - ys_.front()).norm() < 0.5 * h &&
           far_ > 4.0 * o_.hmin)
@@ -278,22 +283,94 @@ class Tracer {
   double far_ = 0.0;
 };
 
+// The backward half reversed in front of the forward half; the start point kept once.
+Branch merge(Branch fwd, Branch bwd) {
+  Branch m;
+  const std::size_t nb = bwd.points.size();
+  for (std::size_t i = nb; i-- > 1;) {
+    m.points.push_back(std::move(bwd.points[i]));
+    m.points.back().tangent *= -1.0;
+  }
+  m.start = m.points.size();
+  for (auto& p : fwd.points) m.points.push_back(std::move(p));
+  for (auto& s : bwd.specials) {
+    // Between backward points i and i + 1 is between merged points nb - 2 - i and nb - 1 - i.
+    if (s.on_point) s.after = nb - 1 - s.after;
+    else s.after = nb >= 2 + s.after ? nb - 2 - s.after : 0;
+    s.point.tangent *= -1.0;
+    m.specials.push_back(std::move(s));
+  }
+  for (auto& s : fwd.specials) {
+    s.after += m.start;
+    m.specials.push_back(std::move(s));
+  }
+  std::stable_sort(m.specials.begin(), m.specials.end(), [](const Special& a, const Special& b) { return a.after < b.after; });
+  m.stop_reason = std::move(fwd.stop_reason);
+  m.start_stop_reason = std::move(bwd.stop_reason);
+  m.newton_total = fwd.newton_total + bwd.newton_total;
+  m.residual_evals = fwd.residual_evals + bwd.residual_evals;
+  return m;
+}
+
 }  // namespace
 
+Layout Problem::layout() const {
+  Layout l;
+  for (int i = 0; i < dim(); ++i) l.add("x" + std::to_string(i), "");
+  return l;
+}
+
+double Problem::parameter(const std::string& name) const {
+  throw Error("the problem has no parameter '" + name + "' to vary");
+}
+
+void Problem::set_parameter(const std::string& name, double) {
+  throw Error("the problem has no parameter '" + name + "' to vary");
+}
+
+std::vector<Column> Problem::columns() const {
+  std::vector<Column> c;
+  const Layout l = layout();
+  for (int i = 0; i < l.size(); ++i) c.push_back({l[i].name, l[i].unit});
+  return c;
+}
+
+void Problem::record(const VectorXd& x, std::vector<double>& row) const { row.assign(x.data(), x.data() + x.size()); }
+
+void Options::check() const {
+  auto bad = [](const std::string& what, double v, const std::string& rule) {
+    throw Error("continuation option " + what + " = " + fmt(v) + " " + rule);
+  };
+  if (!(h0 > 0.0)) bad("h0", h0, "must be > 0");
+  if (!(hmin > 0.0 && hmin <= h0)) bad("hmin", hmin, "must be in (0, h0 = " + fmt(h0) + "]");
+  if (!(hmax >= h0)) bad("hmax", hmax, "must be >= h0 = " + fmt(h0));
+  if (!(tol > 0.0)) bad("tol", tol, "must be > 0");
+  if (max_points < 2 || max_points > kMaxPoints) bad("max_points", max_points, "must be in [2, " + std::to_string(kMaxPoints) + "]");
+  if (max_newton < 1) bad("max_newton", max_newton, "must be >= 1");
+}
+
 Correction correct(const Problem& p, const VectorXd& x0, int fixed, const Options& o) {
+  o.check();
   int evals = 0;
   const Scaled sp{p, p.scale(), &evals};
   VectorXd a = VectorXd::Zero(p.dim());
   a(fixed) = 1.0;
   const VectorXd y0 = sp.y(x0);
   Correction c = newton(sp, y0, a, y0, o);
-  c.x = sp.x(c.x);
+  if (c.ok) c.x = sp.x(c.x);
   return c;
 }
 
 Branch trace(const Problem& p, const VectorXd& x0, const VectorXd& direction, const Options& o, int fixed) {
+  o.check();
   Tracer tr(p, o);
   return tr.run(x0, direction, fixed);
 }
 
-}  // namespace dfcont::continuation
+Branch trace_both_ways(const Problem& p, const VectorXd& x0, const VectorXd& direction, const Options& o, int fixed) {
+  Branch fwd = trace(p, x0, direction, o, fixed);
+  if (fwd.points.empty()) return fwd;
+  return merge(std::move(fwd), trace(p, x0, -direction, o, fixed));
+}
+
+}  // namespace dfcont::core

@@ -1,16 +1,25 @@
 #pragma once
 // Generic pseudo-arclength continuation of F(x) = 0, F: R^m -> R^(m-1).
-// It knows nothing of rail vehicles: problems (limit cycle, forced response,
-// random response, harmonic balance) are adapters implementing Problem.
+// It knows nothing of rail vehicles: problems (limit cycle, forced response, random response,
+// fold curves) are adapters implementing Problem; detections are monitors; stability is an
+// interface evaluated at every point.
 #include <Eigen/Dense>
-#include <functional>
 #include <string>
 #include <vector>
 
-namespace dfcont::continuation {
+#include "dfcont/core/monitors.hpp"
+#include "dfcont/core/parameters.hpp"
+#include "dfcont/core/stability.hpp"
+
+namespace dfcont::core {
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
+
+// A column of a branch table: what a problem records at each point.
+struct Column {
+  std::string name, unit;
+};
 
 class Problem {
  public:
@@ -26,38 +35,46 @@ class Problem {
   virtual bool rescale(const VectorXd& /*x*/, const VectorXd& /*current*/, VectorXd& /*next*/) const { return false; }
   // Optional validity check of a converged point (e.g. amplitudes positive); empty = valid.
   virtual std::string invalid(const VectorXd& /*x*/) const { return {}; }
+  // Name and unit of each unknown (default x0, x1, ...).
+  virtual Layout layout() const;
+  // Parameters held fixed by the problem that a wrapper may move (fold curves in a second
+  // parameter). Defaults: none.
+  virtual std::vector<std::string> parameters() const { return {}; }
+  virtual double parameter(const std::string& name) const;
+  virtual void set_parameter(const std::string& name, double value);
+  // What a branch table records at a point (default: the unknowns as laid out).
+  virtual std::vector<Column> columns() const;
+  virtual void record(const VectorXd& x, std::vector<double>& row) const;
 };
 
+// An interval an unknown must stay in (Ipopt's bounds; monitors for the tracer).
 struct Bound {
   int index;
   double lo, hi;
   std::string name;  // for the stop reason
 };
 
-// A scalar function whose zero crossings are located and reported.
-struct Event {
-  std::string name;
-  std::function<double(const VectorXd&)> g;
-  bool stop = false;
-};
-
+// Step control and the detections run at every step. The core guards its own inputs: h0 > 0,
+// hmin <= h0 <= hmax, tol > 0, 2 <= max_points <= kMaxPoints (an error names the option).
 struct Options {
+  static constexpr int kMaxPoints = 1000000;
   double h0 = 0.02, hmin = 1e-6, hmax = 0.2;  // arclength steps, in scaled unknowns
   double tol = 1e-10;                         // residual (max norm) to accept a point
   double step_tol = 1e-10;                    // Newton update (max norm, scaled)
   int max_newton = 12;
   int max_points = 500;
   double max_turn = 0.35;  // largest angle between successive tangents (rad)
-  int fold_index = -1;     // folds: sign changes of this tangent component
-  std::vector<Bound> bounds;
-  std::vector<Event> events;
+  std::vector<MonitorPtr> monitors;  // run in this order at every step
+  const Stability* stability = nullptr;  // evaluated at every point when set
   bool detect_loop = true;
+  void check() const;
 };
 
 struct Point {
   VectorXd x, tangent;
   double residual = 0.0;
   int newton = 0;
+  Spectrum spectrum;  // empty kind when the trace has no stability interface
 };
 
 // Result of one Newton correction (scaled coordinates inside the core).
@@ -70,25 +87,33 @@ struct Correction {
 };
 
 struct Special {
-  std::string kind;  // "fold", "event:<name>", "bound"
+  SpecialKind kind = SpecialKind::fold;
+  std::string name;       // the monitor's name
   Point point;
-  std::size_t after = 0;  // index of the branch point it follows
+  std::size_t after = 0;  // index of the branch point it follows, or (on_point) that it is
+  bool on_point = false;  // the located point ended the branch and is its point `after`
 };
 
 struct Branch {
   std::vector<Point> points;
   std::vector<Special> specials;
-  std::string stop_reason;
+  std::string stop_reason;        // why the end of the branch was reached
+  std::string start_stop_reason;  // trace_both_ways: why its first point's end was reached
+  std::size_t start = 0;          // index of the start point (trace_both_ways: not 0)
   int newton_total = 0;
   int residual_evals = 0;
 };
 
 // Newton correction of x0 with the component `fixed` held (a start point from a rough guess);
-// Correction::x is in unscaled unknowns.
+// Correction::x is in unscaled unknowns (empty when Newton failed).
 Correction correct(const Problem& p, const VectorXd& x0, int fixed, const Options& o);
 
 // Corrects x0 (keeping the component `fixed` at its value) and traces from it in the
 // direction whose tangent has a positive projection on `direction` (zero: free).
 Branch trace(const Problem& p, const VectorXd& x0, const VectorXd& direction, const Options& o, int fixed);
 
-}  // namespace dfcont::continuation
+// Both ways from x0, merged into one branch ordered along `direction`: the far end of the
+// opposite direction first, the start point once (Branch::start), then the far end of `direction`.
+Branch trace_both_ways(const Problem& p, const VectorXd& x0, const VectorXd& direction, const Options& o, int fixed);
+
+}  // namespace dfcont::core

@@ -1,0 +1,18 @@
+#pragma once
+// The one writer of branch records: TABLE.csv (branch, point, label, the record's columns,
+// stability and residual), SUMMARY.json (results with units, special points, branches with
+// their stop reasons) and PLOT_FILE.svg. Every analysis's outputs come from here.
+#include <string>
+
+#include "dfcont/core/branch_record.hpp"
+#include "dfcont/io/output.hpp"
+
+namespace dfcont::io {
+
+std::string record_csv(const core::BranchRecord& r);
+Json record_json(const core::BranchRecord& r);
+std::string record_svg(const core::BranchRecord& r);
+// Writes the three files into `dir` (created); `extra` adds keys to the summary (e.g. Ipopt).
+void write_record(const core::BranchRecord& r, const std::string& dir, const Json& extra = Json());
+
+}  // namespace dfcont::io

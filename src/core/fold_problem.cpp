@@ -1,0 +1,132 @@
+#include "dfcont/core/fold_problem.hpp"
+
+#include <cmath>
+
+#include "dfcont/error.hpp"
+#include "dfcont/numerics/differences.hpp"
+
+namespace dfcont::core {
+
+FoldProblem::FoldProblem(Problem& base, int fold_index, std::string second, std::string second_unit)
+    : base_(base), m_(base.dim()), k_(fold_index), second_(std::move(second)), unit_(std::move(second_unit)) {
+  if (k_ < 0 || k_ >= m_) throw Error("fold problem: the fold unknown is not one of the problem's");
+  base_.parameter(second_);  // throws, naming it, when the base cannot vary it
+  scale_ = VectorXd::Ones(dim());
+}
+
+MatrixXd FoldProblem::base_jacobian(const VectorXd& xb) const {
+  MatrixXd J(m_ - 1, m_);
+  if (!base_.jacobian(xb, J)) {
+    const VectorXd s = base_.scale();
+    numerics::central_jacobian([&](const VectorXd& xx, VectorXd& F) { base_.residual(xx, F); return true; }, xb,
+                               [&](Eigen::Index j) { return 1e-6 * s(j); }, J);
+  }
+  return J;
+}
+
+double FoldProblem::test(const VectorXd& xb) const {
+  const MatrixXd J = base_jacobian(xb);
+  MatrixXd Ju(m_ - 1, m_ - 1);
+  for (int j = 0, c = 0; j < m_; ++j)
+    if (j != k_) Ju.col(c++) = J.col(j);
+  return Ju.determinant();
+}
+
+void FoldProblem::residual(const VectorXd& x, VectorXd& F) const {
+  base_.set_parameter(second_, x(m_));
+  VectorXd Fb;
+  const VectorXd xb = x.head(m_);
+  base_.residual(xb, Fb);
+  F.resize(m_);
+  F.head(m_ - 1) = Fb;
+  F(m_ - 1) = test(xb) / det_scale_;
+}
+
+// With an analytic base Jacobian: the base rows from it, the column of q and the determinant row
+// by central differences with small steps (1e-8 of the scale), since a fold can sit within 1e-6
+// (relative) of a kink of an element law (flange contact) and a difference across the kink would
+// be meaningless. Without one, the determinant itself comes from differences and is too noisy
+// for small steps: the whole system is differenced with steps of 1e-5 of the scale.
+bool FoldProblem::jacobian(const VectorXd& x, MatrixXd& J) const {
+  const double q = x(m_);
+  const VectorXd xb = x.head(m_);
+  base_.set_parameter(second_, q);
+  MatrixXd Jb(m_ - 1, m_);
+  if (!base_.jacobian(xb, Jb))
+    return numerics::central_jacobian([&](const VectorXd& xx, VectorXd& F) { residual(xx, F); return true; }, x,
+                                      [&](Eigen::Index j) { return 1e-5 * scale_(j); }, J);
+  J.resize(m_, m_ + 1);
+  J.topLeftCorner(m_ - 1, m_) = Jb;
+  const double hq = 1e-6 * scale_(m_);
+  VectorXd Fp, Fm;
+  base_.set_parameter(second_, q + hq);
+  base_.residual(xb, Fp);
+  const double gp = test(xb);
+  base_.set_parameter(second_, q - hq);
+  base_.residual(xb, Fm);
+  const double gm = test(xb);
+  J.col(m_).head(m_ - 1) = (Fp - Fm) / (2.0 * hq);
+  J(m_ - 1, m_) = (gp - gm) / (2.0 * hq * det_scale_);
+  base_.set_parameter(second_, q);
+  VectorXd xp = xb, xm = xb;
+  for (int j = 0; j < m_; ++j) {
+    const double h = 1e-8 * scale_(j);
+    xp(j) = xb(j) + h;
+    xm(j) = xb(j) - h;
+    J(m_ - 1, j) = (test(xp) - test(xm)) / (2.0 * h * det_scale_);
+    xp(j) = xm(j) = xb(j);
+  }
+  return true;
+}
+
+std::string FoldProblem::invalid(const VectorXd& x) const {
+  base_.set_parameter(second_, x(m_));
+  return base_.invalid(x.head(m_));
+}
+
+Layout FoldProblem::layout() const {
+  Layout l = base_.layout();
+  l.add(second_, unit_);
+  return l;
+}
+
+bool FoldProblem::base_records_second() const {
+  for (const auto& c : base_.columns())
+    if (c.name == second_) return true;
+  return false;
+}
+
+// The second parameter leads the row, unless the base problem records it already.
+std::vector<Column> FoldProblem::columns() const {
+  std::vector<Column> c = base_.columns();
+  if (!base_records_second()) c.insert(c.begin(), {second_, unit_});
+  return c;
+}
+
+void FoldProblem::record(const VectorXd& x, std::vector<double>& row) const {
+  base_.set_parameter(second_, x(m_));
+  base_.record(x.head(m_), row);
+  if (!base_records_second()) row.insert(row.begin(), x(m_));
+}
+
+void FoldProblem::set_reference(const VectorXd& x) {
+  base_.set_parameter(second_, x(m_));
+  scale_.head(m_) = base_.scale();
+  scale_(m_) = std::max(std::fabs(x(m_)), 1e-300);
+  // The determinant scales like the product of the Jacobian's column norms: normalising by it
+  // keeps the extra equation O(1) like the others.
+  const MatrixXd J = base_jacobian(x.head(m_));
+  double s = 1.0;
+  for (int j = 0; j < m_; ++j)
+    if (j != k_) s *= std::max(J.col(j).norm(), 1e-300);
+  det_scale_ = s;
+}
+
+VectorXd FoldProblem::start(const VectorXd& base_x) const {
+  VectorXd x(dim());
+  x.head(m_) = base_x;
+  x(m_) = base_.parameter(second_);
+  return x;
+}
+
+}  // namespace dfcont::core

@@ -1,0 +1,112 @@
+#include "dfcont/core/monitors.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "dfcont/error.hpp"
+
+namespace dfcont::core {
+
+const char* kind_name(SpecialKind k) {
+  switch (k) {
+    case SpecialKind::fold: return "fold";
+    case SpecialKind::bound: return "bound";
+    case SpecialKind::event: return "event";
+    case SpecialKind::stability_change: return "stability_change";
+    case SpecialKind::jump_up: return "jump_up";
+    case SpecialKind::jump_down: return "jump_down";
+    case SpecialKind::cusp: return "cusp";
+  }
+  return "special";
+}
+
+bool Monitor::crossed(const Sample& a, const Sample& b) const { return (test(a, a, b) < 0.0) != (test(b, a, b) < 0.0); }
+
+std::string Monitor::stop_reason(const Sample&) const { return name(); }
+
+namespace {
+
+class Fold : public Monitor {
+ public:
+  Fold(int i, std::string n) : i_(i), name_(std::move(n)) {}
+  SpecialKind kind() const override { return SpecialKind::fold; }
+  std::string name() const override { return "fold in " + name_; }
+  double test(const Sample& s, const Sample&, const Sample&) const override { return s.tangent(i_); }
+
+ private:
+  int i_;
+  std::string name_;
+};
+
+class Bound : public Monitor {
+ public:
+  Bound(int i, double lo, double hi, std::string n) : i_(i), lo_(lo), hi_(hi), name_(std::move(n)) {}
+  SpecialKind kind() const override { return SpecialKind::bound; }
+  std::string name() const override { return name_; }
+  bool crossed(const Sample& a, const Sample& b) const override {
+    (void)a;
+    return !(b.x(i_) >= lo_ && b.x(i_) <= hi_);
+  }
+  // Distance to the edge the step leaves by.
+  double test(const Sample& s, const Sample&, const Sample& b) const override { return s.x(i_) - edge(b); }
+  bool stops() const override { return true; }
+  std::string stop_reason(const Sample& b) const override { return "reached " + name_ + " = " + fmt(edge(b)); }
+  double edge(const Sample& b) const { return b.x(i_) < lo_ ? lo_ : hi_; }
+
+ private:
+  int i_;
+  double lo_, hi_;
+  std::string name_;
+};
+
+class Event : public Monitor {
+ public:
+  Event(std::string n, std::function<double(const Eigen::VectorXd&)> g, bool stop)
+      : name_(std::move(n)), g_(std::move(g)), stop_(stop) {}
+  SpecialKind kind() const override { return SpecialKind::event; }
+  std::string name() const override { return name_; }
+  double test(const Sample& s, const Sample&, const Sample&) const override { return g_(s.x); }
+  bool stops() const override { return stop_; }
+  std::string stop_reason(const Sample&) const override { return "event " + name_; }
+
+ private:
+  std::string name_;
+  std::function<double(const Eigen::VectorXd&)> g_;
+  bool stop_;
+};
+
+class StabilityChange : public Monitor {
+ public:
+  SpecialKind kind() const override { return SpecialKind::stability_change; }
+  std::string name() const override { return "stability change"; }
+  bool needs_spectrum() const override { return true; }
+  // Margins are eigenvalue real parts (or |mu| - 1) known to about 1e-12 of their size: locate
+  // relative to the margins at the step's ends.
+  double tolerance(double ga, double gb) const override { return 1e-9 * std::max(std::fabs(ga), std::fabs(gb)); }
+  double bracket() const override { return 1e-9; }
+  bool crossed(const Sample& a, const Sample& b) const override {
+    return a.spectrum && b.spectrum && a.spectrum->known() && b.spectrum->known() &&
+           a.spectrum->unstable != b.spectrum->unstable;
+  }
+  double test(const Sample& s, const Sample& a, const Sample& b) const override {
+    const std::size_t k = static_cast<std::size_t>(std::min(a.spectrum->unstable, b.spectrum->unstable));
+    if (!s.spectrum || k >= s.spectrum->margins.size()) throw Error("stability monitor: no spectrum at a sample");
+    return s.spectrum->margins[k];
+  }
+};
+
+}  // namespace
+
+MonitorPtr fold_monitor(int index, std::string name) { return std::make_shared<Fold>(index, std::move(name)); }
+
+MonitorPtr bound_monitor(int index, double lo, double hi, std::string name) {
+  return std::make_shared<Bound>(index, lo, hi, std::move(name));
+}
+
+MonitorPtr event_monitor(std::string name, std::function<double(const Eigen::VectorXd&)> g, bool stop) {
+  return std::make_shared<Event>(std::move(name), std::move(g), stop);
+}
+
+MonitorPtr stability_monitor() { return std::make_shared<StabilityChange>(); }
+
+}  // namespace dfcont::core
