@@ -104,7 +104,8 @@ TEST(Continuation, StabilityChangesAreLocatedLikeFolds) {
   int changes = 0;
   for (const auto& s : b.specials) {
     ASSERT_EQ(s.kind, SpecialKind::stability_change);
-    EXPECT_NEAR(s.point.x(0), 0.0, 1e-10);
+    // Located to 1e-5 of the step (the monitor's bracket; steps here are at most hmax = 0.2).
+    EXPECT_NEAR(s.point.x(0), 0.0, 2e-6);
     EXPECT_NEAR(std::fabs(s.point.x(1)), 2.0, 1e-9);
     ++changes;
   }

@@ -61,14 +61,8 @@ model::VectorXcd shape_of(const ForcedOptions& o) {
 
 core::BranchRecord forced_record(const model::Model& m, const ForcedResponse& fr, const ForcedOptions& o) {
   const bool freq = o.sweep == Sweep::frequency;
-  core::BranchRecord r;
-  r.analysis = "forced";
-  r.model = m.name();
-  r.units = m.units();
-  r.plot_file = "response";
-  r.tolerance = o.steps.tol;
+  core::BranchRecord r = core::make_record(fr, "forced", m.name(), m.units(), "branch", "response", o.steps.tol);
   r.stability = "slow flow";
-  core::set_columns(r, fr);
   r.plot = {"Forced response: " + m.name(), freq ? "omega" : "input_amplitude", "amplitude", {}, false, false,
             freq ? "forcing frequency (rad/s)" : "input amplitude",
             "response amplitude of " + m.dofs()[static_cast<std::size_t>(o.output_dof)]};
@@ -192,14 +186,7 @@ core::BranchRecord fold_curve(const model::Model& m, const ForcedOptions& o) {
   co.monitors = {core::fold_monitor(fp.index_second(), "input amplitude"),
                  core::bound_monitor(fr.ifree(), o.w_min, o.w_max, "frequency"),
                  core::bound_monitor(fp.index_second(), 0.0, AR_hi, "input amplitude")};
-  core::BranchRecord r;
-  r.analysis = "forced_fold_curve";
-  r.model = m.name();
-  r.units = m.units();
-  r.table = "folds";
-  r.plot_file = "folds";
-  r.tolerance = co.tol;
-  core::set_columns(r, fp);
+  core::BranchRecord r = core::make_record(fp, "forced_fold_curve", m.name(), m.units(), "folds", "folds", co.tol);
   r.plot = {"Jump region: " + m.name(), "omega", "input_amplitude", {}, false, false, "forcing frequency (rad/s)",
             "input amplitude"};
   VectorXd d = VectorXd::Zero(fp.dim());

@@ -68,14 +68,8 @@ model::VectorXcd linear_mode(const model::Model& m, double p, double* w) {
 
 // A record with the locus columns and the hunting headline results.
 core::BranchRecord hunting_record(const model::Model& m, const LimitCycle& lc, const HuntingOptions& o) {
-  core::BranchRecord r;
-  r.analysis = "hunting";
-  r.model = m.name();
-  r.units = m.units();
-  r.plot_file = "locus";
-  r.tolerance = o.steps.tol;
+  core::BranchRecord r = core::make_record(lc, "hunting", m.name(), m.units(), "branch", "locus", o.steps.tol);
   r.stability = "table 4-1";
-  core::set_columns(r, lc);
   r.plot = {"Hunting locus: " + m.name(), m.parameter(), "amplitude", {}, false, false, "",
             "limit-cycle amplitude of " + m.dofs()[static_cast<std::size_t>(o.ref_dof)]};
   const model::HopfPoint hopf = model::linear_hopf(m, o.p_min, o.p_max);
@@ -236,14 +230,7 @@ core::BranchRecord hunting_fold_curve(const model::Model& m, const HuntingOption
   co.monitors = {core::fold_monitor(fp.index_second(), name), core::bound_monitor(fp.index_second(), lo, hi, name),
                  core::bound_monitor(lc.ip(), o.p_min, o.p_max, m.parameter()),
                  core::bound_monitor(lc.iA(), o.A_min, o.A_max, "amplitude")};
-  core::BranchRecord r;
-  r.analysis = "hunting_fold_curve";
-  r.model = m.name();
-  r.units = m.units();
-  r.table = "folds";
-  r.plot_file = "folds";
-  r.tolerance = co.tol;
-  core::set_columns(r, fp);
+  core::BranchRecord r = core::make_record(fp, "hunting_fold_curve", m.name(), m.units(), "folds", "folds", co.tol);
   r.plot = {"Nonlinear critical speed versus " + name + ": " + m.name(), name, m.parameter(), {}, false, false, "", ""};
   r.set("start_fold_speed", fold->values[static_cast<std::size_t>(locus.column(m.parameter()))],
         lc.layout()[lc.ip()].unit);

@@ -168,15 +168,8 @@ core::BranchRecord random_branch(const model::Model& m, const RandomOptions& o, 
   co.hmax = 0.1;
   co.max_points = 400;
   co.monitors = {core::fold_monitor(k, m.parameter()), core::bound_monitor(k, p_lo, p_hi, m.parameter())};
-  core::BranchRecord r;
-  r.analysis = "random_sweep";
-  r.model = m.name();
-  r.units = m.units();
-  r.table = "sweep";
+  core::BranchRecord r = core::make_record(prob, "random_sweep", m.name(), m.units(), "sweep", "sweep", co.tol);
   r.summary = "sweep";
-  r.plot_file = "sweep";
-  r.tolerance = co.tol;
-  core::set_columns(r, prob);
   r.plot = {"Statistical linearization continued in " + m.parameter() + ": " + m.name(), m.parameter(),
             start.unknowns.front().label, {}, false, false, "", "standard deviation"};
   for (std::size_t i = 1; i < start.unknowns.size(); ++i) r.plot.extra_y.push_back(start.unknowns[i].label);

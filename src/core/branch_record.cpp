@@ -61,6 +61,19 @@ std::vector<const Row*> BranchRecord::points() const {
 
 void set_columns(BranchRecord& r, const Problem& p) { r.columns = p.columns(); }
 
+BranchRecord make_record(const Problem& p, std::string analysis, std::string model, std::string units,
+                         std::string table, std::string plot_file, double tolerance) {
+  BranchRecord r;
+  r.analysis = std::move(analysis);
+  r.model = std::move(model);
+  r.units = std::move(units);
+  r.table = std::move(table);
+  r.plot_file = std::move(plot_file);
+  r.tolerance = tolerance;
+  set_columns(r, p);
+  return r;
+}
+
 namespace {
 Row make_row(const Problem& p, const Point& pt, int branch, std::string label) {
   Row row;

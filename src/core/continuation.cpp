@@ -72,18 +72,22 @@ Correction newton(const Scaled& sp, VectorXd y, const VectorXd& a, const VectorX
       c.residual = res;
       return c;
     }
-    MatrixXd G(m, m);
+    // One bordered matrix and LU per thread: Newton runs at every step and every location
+    // iterate, and for small problems their allocations cost as much as the factorisation.
+    thread_local MatrixXd G;
+    thread_local Eigen::PartialPivLU<MatrixXd> lu;
+    G.resize(m, m);
     bool analytic = false;
-    const MatrixXd J = sp.J(y, &f, &analytic);
+    MatrixXd J = sp.J(y, &f, &analytic);
     G.topRows(m - 1) = J;
     // Kept for the tangent only when analytic: forward differences are too coarse to locate folds.
-    if (analytic) c.J = J;
+    if (analytic) c.J = std::move(J);
     else c.J.resize(0, 0);
     G.row(m - 1) = a.transpose();
     VectorXd rhs(m);
     rhs.head(m - 1) = -f;
     rhs(m - 1) = -a.dot(y - yref);
-    Eigen::PartialPivLU<MatrixXd> lu(G);
+    lu.compute(G);
     const VectorXd dy = lu.solve(rhs);
     if (!finite(dy)) return c;
     last_step = dy.lpNorm<Eigen::Infinity>();
@@ -165,20 +169,33 @@ class Tracer {
     return newton(sp_, y + s * t, t, y + s * t, o_);
   }
 
-  // Locates a sign change of g(corrected point, its tangent) for s in (0, h].
+  struct Located {
+    Correction c;
+    VectorXd t;
+    double s = 0.0;  // arclength from the step's start
+  };
+
+  // Locates a sign change of g(corrected point, its tangent) for s in (0, h] by the Illinois
+  // secant. `guess` (in (0, h), else ignored) is tried first: special points cluster (a fold and
+  // the change of stability it causes), so one located in the same step is a good start.
   template <class G>
-  std::optional<std::pair<Correction, VectorXd>> locate(const VectorXd& y, const VectorXd& t, double h, double g0,
-                                                        double gh, const G& g, double ftol = 1e-12, double stol = 1e-12) {
+  std::optional<Located> locate(const VectorXd& y, const VectorXd& t, double h, double g0, double gh, const G& g,
+                                double ftol, double stol, double guess) {
     double a = 0.0, b = h, fa = g0, fb = gh;
-    std::optional<std::pair<Correction, VectorXd>> best;
+    std::optional<Located> best;
     for (int it = 0; it < 60; ++it) {
       double s = (fa * b - fb * a) / (fa - fb);
+      if (it == 0 && guess > a && guess < b) s = guess;
+      if (it == 1 && best && best->s == guess) {  // a probe just past the guess, on the root's side
+        const double d = 1e-4 * h;
+        s = guess == a ? std::min(a + d, b) : std::max(b - d, a);
+      }
       if (!(s > a && s < b)) s = 0.5 * (a + b);
       Correction c = at(y, t, s);
       if (!c.ok) return best;
-      const VectorXd ts = null_vector(sp_, c.x, t);
+      VectorXd ts = null_vector(sp_, c.x, t);
       const double fs = g(c.x, ts);
-      best = std::make_pair(c, ts);
+      best = Located{std::move(c), std::move(ts), s};
       if (std::fabs(fs) < ftol || b - a < stol * h) return best;
       if ((fs < 0.0) == (fa < 0.0)) {
         a = s, fa = fs;
@@ -199,6 +216,7 @@ class Tracer {
     const VectorXd xn = sp_.x(c.x), xa = prev.x;
     const Spectrum sa = prev.spectrum;
     const Sample a{xa, t, &sa}, e{xn, tn, &sn};
+    double found = -1.0;  // arclength of a special point located in this step
     for (const MonitorPtr& mon : o_.monitors) {
       if (!mon->crossed(a, e)) continue;
       auto g = [&](const VectorXd& yc, const VectorXd& ts) {
@@ -207,12 +225,13 @@ class Tracer {
         return mon->test(Sample{xc, ts, &sc}, a, e);
       };
       const double ga = mon->test(a, a, e), gb = mon->test(e, a, e);
-      const auto f = locate(y, t, h, ga, gb, g, mon->tolerance(ga, gb), mon->bracket());
+      const auto f = locate(y, t, h, ga, gb, g, mon->tolerance(ga, gb), mon->bracket(), found);
       if (f) {
-        Point sp = make_point(f->first, f->second);
+        found = f->s;
+        Point sp = make_point(f->c, f->t);
         sp.spectrum = spectrum(sp.x);
         if (mon->stops()) {
-          push(b, f->first, f->second, sp.spectrum);
+          push(b, f->c, f->t, sp.spectrum);
           b.specials.push_back({mon->kind(), mon->name(), sp, b.points.size() - 1, true});
         } else {
           b.specials.push_back({mon->kind(), mon->name(), sp, b.points.size() - 1, false});

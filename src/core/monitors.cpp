@@ -80,10 +80,10 @@ class StabilityChange : public Monitor {
   SpecialKind kind() const override { return SpecialKind::stability_change; }
   std::string name() const override { return "stability change"; }
   bool needs_spectrum() const override { return true; }
-  // Margins are eigenvalue real parts (or |mu| - 1) known to about 1e-12 of their size: locate
-  // relative to the margins at the step's ends.
-  double tolerance(double ga, double gb) const override { return 1e-9 * std::max(std::fabs(ga), std::fabs(gb)); }
-  double bracket() const override { return 1e-9; }
+  // Located relative to the margins at the step's ends, to 1e-5 of the step: a verdict is only
+  // as sharp as its method (Table 4-1 perturbs the amplitude by xi = 1e-4).
+  double tolerance(double ga, double gb) const override { return 1e-5 * std::max(std::fabs(ga), std::fabs(gb)); }
+  double bracket() const override { return 1e-5; }
   bool crossed(const Sample& a, const Sample& b) const override {
     return a.spectrum && b.spectrum && a.spectrum->known() && b.spectrum->known() &&
            a.spectrum->unstable != b.spectrum->unstable;

@@ -100,7 +100,9 @@ bool LimitCycle::jacobian(const VectorXd& x, MatrixXd& J) const {
   }
   const std::size_t ne = m_->elements.size();
   const VectorXcd z = model::element_inputs(work_, Xv, w);
-  std::vector<cplx> N(ne), dN(ne), dNw(ne);
+  // Per-thread scratch: the Jacobian is formed at every Newton step.
+  thread_local std::vector<cplx> N, dN, dNw;
+  N.resize(ne), dN.resize(ne), dNw.resize(ne);
   for (std::size_t e = 0; e < ne; ++e) {
     const double a = std::abs(z(static_cast<int>(e)));
     const auto& el = *m_->elements[e].element;

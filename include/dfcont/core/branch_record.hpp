@@ -76,6 +76,11 @@ struct BranchRecord {
   std::vector<const Row*> points() const;  // regular rows (no special label)
 };
 
+// An empty record of a problem's columns: what it is (analysis, model, unit system), its file
+// stems (TABLE.csv, PLOT_FILE.svg) and the residual tolerance its rows meet.
+BranchRecord make_record(const Problem& p, std::string analysis, std::string model, std::string units,
+                         std::string table, std::string plot_file, double tolerance);
+
 // Appends a traced branch: each point's row from the problem's record(), located special points
 // as labelled rows in order along the branch. Returns the new branch id.
 int append_branch(BranchRecord& r, const Problem& p, const Branch& b, std::string description);
