@@ -107,9 +107,20 @@ struct LocusPoint {
 std::vector<LocusPoint> locus_points(const core::BranchRecord& r, const model::Model& m, int ref) {
   const problems::LimitCycle lc(m, ref);
   std::vector<LocusPoint> out;
-  for (const core::Row* row : r.points()) {
-    const auto& x = row->x;
-    out.push_back({x(lc.ip()), x(lc.iA()), x(lc.iw()), lc.X(x), row->spectrum.stable()});
+  auto add = [&](const core::Row& row) {
+    if (!row.label.empty() && row.label != "bound") return;
+    const auto& x = row.x;
+    out.push_back({x(lc.ip()), x(lc.iA()), x(lc.iw()), lc.X(x), row.spectrum.stable()});
+  };
+  // Each branch from its start outwards, then the other half from the start: the order in
+  // which points are picked for simulation (as validation/REPORT.md was made).
+  for (const auto& b : r.branches) {
+    std::size_t first = b.start_row, last = b.start_row;
+    while (first > 0 && r.rows[first - 1].branch == b.id) --first;
+    while (last + 1 < r.rows.size() && r.rows[last + 1].branch == b.id) ++last;
+    if (b.rows == 0) continue;
+    for (std::size_t i = b.start_row; i <= last; ++i) add(r.rows[i]);
+    for (std::size_t i = b.start_row; i-- > first;) add(r.rows[i]);
   }
   return out;
 }
