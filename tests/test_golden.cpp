@@ -15,8 +15,12 @@ namespace {
 
 using namespace dfcont;
 
-// golden[case][key] = rows of numbers, in file order.
-using Golden = std::map<std::string, std::map<std::string, std::vector<std::vector<double>>>>;
+// golden[case][key] = rows of numbers in file order; `word` is a leading word of the row (the
+// kind of a forced fold: fold, jump_up, jump_down).
+struct GoldenRow : std::vector<double> {
+  std::string word;
+};
+using Golden = std::map<std::string, std::map<std::string, std::vector<GoldenRow>>>;
 
 const Golden& golden() {
   static const Golden g = [] {
@@ -27,22 +31,18 @@ const Golden& golden() {
       std::istringstream ls(line);
       std::string c, key;
       ls >> c >> key;
-      if (key == "forced.fold") {  // the fold kind is a word: keep it in the key
-        std::string kind;
-        ls >> kind;
-        key += " " + kind;
-      }
-      std::vector<double> v;
-      for (double d; ls >> d;) v.push_back(d);
-      out[c][key].push_back(v);
+      GoldenRow row;
+      if (key == "forced.fold") ls >> row.word;
+      for (double d; ls >> d;) row.push_back(d);
+      out[c][key].push_back(row);
     }
     return out;
   }();
   return g;
 }
 
-const std::vector<std::vector<double>>& rows(const std::string& c, const std::string& key) {
-  static const std::vector<std::vector<double>> none;
+const std::vector<GoldenRow>& rows(const std::string& c, const std::string& key) {
+  static const std::vector<GoldenRow> none;
   const auto& g = golden();
   const auto i = g.find(c);
   if (i == g.end()) return none;
@@ -99,29 +99,20 @@ TEST_P(ForcedGolden, JumpsAndEveryPoint) {
   auto fc = analysis::load_forced_case(path(c));
   fc.options.quiet = true;
   const core::BranchRecord r = analysis::trace_forced(fc.model, fc.options);
-  std::vector<std::pair<std::string, std::vector<double>>> gf;  // reference folds in file order
-  std::ifstream in(std::string(DFCONT_TEST_DATA) + "/golden/outputs_f1435ac.txt");
-  for (std::string line; std::getline(in, line);) {
-    std::istringstream ls(line);
-    std::string cc, key, kind;
-    ls >> cc >> key;
-    if (cc != c || key != "forced.fold") continue;
-    ls >> kind;
-    std::vector<double> v;
-    for (double d; ls >> d;) v.push_back(d);
-    gf.emplace_back(kind, v);
-  }
+  const auto& gf = rows(c, "forced.fold");
   ASSERT_EQ(r.specials.size() - r.rows_of(core::SpecialKind::stability_change).size() -
                 r.rows_of(core::SpecialKind::bound).size(),
             gf.size());
   std::size_t k = 0;
   for (const auto& s : r.specials) {
     if (s.kind == core::SpecialKind::stability_change || s.kind == core::SpecialKind::bound) continue;
-    EXPECT_EQ(core::kind_name(s.kind), gf[k].first) << c << " fold " << k;
-    EXPECT_TRUE(test::near_rel(r.value(s.row, "omega"), gf[k].second[0], kRel)) << c << " fold " << k;
-    EXPECT_TRUE(test::near_rel(r.value(s.row, "input_amplitude"), gf[k].second[1], kRel));
-    EXPECT_TRUE(test::near_rel(r.value(s.row, "amplitude"), gf[k].second[2], kRel));
-    if (gf[k].first != "fold") EXPECT_TRUE(test::near_rel(s.values.at(0).second, gf[k].second[3], kRel));
+    EXPECT_EQ(core::kind_name(s.kind), gf[k].word) << c << " fold " << k;
+    EXPECT_TRUE(test::near_rel(r.value(s.row, "omega"), gf[k][0], kRel)) << c << " fold " << k;
+    EXPECT_TRUE(test::near_rel(r.value(s.row, "input_amplitude"), gf[k][1], kRel));
+    EXPECT_TRUE(test::near_rel(r.value(s.row, "amplitude"), gf[k][2], kRel));
+    if (gf[k].word != "fold") {
+      EXPECT_TRUE(test::near_rel(s.values.at(0).second, gf[k][3], kRel));
+    }
     ++k;
   }
   const auto pts = r.points();

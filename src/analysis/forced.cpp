@@ -17,15 +17,6 @@ using core::VectorXd;
 using problems::ForcedResponse;
 using problems::Sweep;
 
-core::Options ForcedOptions::defaults() {
-  core::Options o;
-  o.h0 = 0.02;
-  o.hmax = 0.1;
-  o.tol = 1e-12;
-  o.max_points = 2000;
-  return o;
-}
-
 ForcedOptions ForcedOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   ForcedOptions o;
   const std::string s = "forced.";

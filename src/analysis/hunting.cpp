@@ -17,15 +17,6 @@ namespace dfcont::analysis {
 using core::VectorXd;
 using problems::LimitCycle;
 
-core::Options HuntingOptions::defaults() {
-  core::Options o;
-  o.h0 = 0.05;
-  o.hmax = 0.25;
-  o.tol = 1e-12;
-  o.max_points = 400;
-  return o;
-}
-
 HuntingOptions HuntingOptions::read(io::CaseConfig& cfg, const std::string& s) {
   HuntingOptions o;
   o.p_min = cfg.num(s + ".p_min");
@@ -190,7 +181,7 @@ core::BranchRecord eigen_hunting(const model::Model& m, const HuntingOptions& o,
     b.points.push_back(pt);
     // Folds in the parameter where its increments change sign (to the amplitude grid's resolution).
     const std::size_t k = b.points.size();
-    auto par = [&](std::size_t i) { return b.points[i].x(lc.ip()); };
+    auto par = [&](std::size_t j) { return b.points[j].x(lc.ip()); };
     if (k >= 3 && (par(k - 1) - par(k - 2)) * (par(k - 2) - par(k - 3)) < 0)
       b.specials.push_back({core::SpecialKind::fold, "fold (amplitude grid)", b.points[k - 2], k - 2, false});
   }

@@ -162,11 +162,7 @@ core::BranchRecord random_branch(const model::Model& m, const RandomOptions& o, 
   Eigen::VectorXd x0(k + 1);
   x0.head(k) = start.frequency.sigma.array().log().matrix();
   x0(k) = m.parameter_value();
-  core::Options co;
-  co.tol = 1e-10;
-  co.h0 = 0.02;
-  co.hmax = 0.1;
-  co.max_points = 400;
+  core::Options co = core::Options::steps(0.02, 0.1, 1e-10, 400);
   co.monitors = {core::fold_monitor(k, m.parameter()), core::bound_monitor(k, p_lo, p_hi, m.parameter())};
   core::BranchRecord r = core::make_record(prob, "random_sweep", m.name(), m.units(), "sweep", "sweep", co.tol);
   r.summary = "sweep";
@@ -213,7 +209,10 @@ core::BranchRecord random_record(const model::Model& m, const RandomOptions& o, 
     for (int k = 0; k < res.psd.cols(); ++k) row.values.push_back(res.psd(static_cast<int>(i), k));
     r.rows.push_back(std::move(row));
   }
-  r.branches.push_back({0, "PSD grid", "", "", r.rows.size(), 0, 0, {}});
+  core::BranchInfo grid;
+  grid.description = "PSD grid";
+  grid.rows = r.rows.size();
+  r.branches.push_back(grid);
   r.set(m.parameter(), m.parameter_value(), m.parameters().has(m.parameter()) ? m.parameters().at(m.parameter()).unit : "");
   auto solution = [&](const std::string& tag, const problems::RandomResponse::Solution& s, bool run) {
     if (!run) {

@@ -99,12 +99,12 @@ int append_branch(BranchRecord& r, const Problem& p, const Branch& b, std::strin
     r.rows.push_back(make_row(p, b.points[i], id, label));
     if (!label.empty())
       for (const auto& s : b.specials)
-        if (s.on_point && s.after == i) r.specials.push_back({s.kind, s.name, id, r.rows.size() - 1});
+        if (s.on_point && s.after == i) r.specials.push_back({s.kind, s.name, id, r.rows.size() - 1, {}});
     for (; next < b.specials.size() && b.specials[next].after <= i; ++next) {
       const Special& s = b.specials[next];
       if (s.on_point) continue;
       r.rows.push_back(make_row(p, s.point, id, kind_name(s.kind)));
-      r.specials.push_back({s.kind, s.name, id, r.rows.size() - 1});
+      r.specials.push_back({s.kind, s.name, id, r.rows.size() - 1, {}});
     }
   }
   BranchInfo info;

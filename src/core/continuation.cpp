@@ -335,7 +335,7 @@ Branch merge(Branch fwd, Branch bwd) {
 
 Layout Problem::layout() const {
   Layout l;
-  for (int i = 0; i < dim(); ++i) l.add("x" + std::to_string(i), "");
+  for (int i = 0; i < dim(); ++i) l.add(std::string("x").append(std::to_string(i)), "");
   return l;
 }
 
@@ -355,6 +355,15 @@ std::vector<Column> Problem::columns() const {
 }
 
 void Problem::record(const VectorXd& x, std::vector<double>& row) const { row.assign(x.data(), x.data() + x.size()); }
+
+Options Options::steps(double h0, double hmax, double tol, int max_points) {
+  Options o;
+  o.h0 = h0;
+  o.hmax = hmax;
+  o.tol = tol;
+  o.max_points = max_points;
+  return o;
+}
 
 void Options::check() const {
   auto bad = [](const std::string& what, double v, const std::string& rule) {

@@ -20,9 +20,8 @@ struct ForcedOptions {
   double AR_max = 0.0;                // largest input amplitude (amplitude sweep, fold curve)
   int output_dof = 0;                 // the DOF whose amplitude is reported and plotted
   std::vector<double> shape;          // weight of each input (default: all 1)
-  core::Options steps = defaults();   // h0, hmin, hmax, tol, max_points
+  core::Options steps = core::Options::steps(0.02, 0.1, 1e-12, 2000);  // h0, hmin, hmax, tol, max_points
   bool quiet = false;
-  static core::Options defaults();
   static ForcedOptions read(io::CaseConfig& cfg, const model::Model& m);
 };
 

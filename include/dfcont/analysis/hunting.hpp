@@ -19,10 +19,10 @@ struct HuntingOptions {
   std::vector<double> A_start;         // start amplitudes (empty: just above the Hopf point)
   double p_start = 0.0;                // > 0: start at this parameter instead (A_start[0] is the guess)
   int ref_dof = 0;
-  core::Options steps = defaults();  // h0, hmin, hmax, tol (scaled residual), max_points
-  double xi = 1e-4;                  // Table 4-1 perturbation
+  // h0, hmin, hmax, tol (scaled residual), max_points
+  core::Options steps = core::Options::steps(0.05, 0.25, 1e-12, 400);
+  double xi = 1e-4;  // Table 4-1 perturbation
   bool quiet = false;
-  static core::Options defaults();
   static HuntingOptions read(io::CaseConfig& cfg, const std::string& section);
 };
 

@@ -68,6 +68,8 @@ struct Options {
   const Stability* stability = nullptr;  // evaluated at every point when set
   bool detect_loop = true;
   void check() const;
+  // The step settings an analysis chooses; everything else at its default.
+  static Options steps(double h0, double hmax, double tol, int max_points);
 };
 
 struct Point {
