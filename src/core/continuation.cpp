@@ -210,12 +210,11 @@ class Tracer {
 
   // Runs every monitor on the step from the last point to (c, tn); returns a stop reason when
   // a stopping monitor fired (its located point is then the branch's last).
-  std::optional<std::string> monitor(Branch& b, const VectorXd& y, const VectorXd& t, double h, const Correction& c,
+  std::optional<std::string> monitor(Branch& b, const VectorXd& y, const VectorXd& t, double h, const VectorXd& xn,
                                      const VectorXd& tn, const Spectrum& sn) {
+    // `a` refers to the last point: only a stopping monitor adds a point, and it returns then.
     const Point& prev = b.points.back();
-    const VectorXd xn = sp_.x(c.x), xa = prev.x;
-    const Spectrum sa = prev.spectrum;
-    const Sample a{xa, t, &sa}, e{xn, tn, &sn};
+    const Sample a{prev.x, t, &prev.spectrum}, e{xn, tn, &sn};
     double found = -1.0;  // arclength of a special point located in this step
     for (const MonitorPtr& mon : o_.monitors) {
       if (!mon->crossed(a, e)) continue;
@@ -261,7 +260,7 @@ class Tracer {
       const VectorXd xn = sp_.x(c.x);
       if (const std::string bad = sp_.p.invalid(xn); !bad.empty()) return bad;
       Spectrum sn = spectrum(xn);
-      if (auto stop = monitor(b, y, t, h, c, tn, sn)) return *stop;
+      if (auto stop = monitor(b, y, t, h, xn, tn, sn)) return *stop;
       push(b, c, tn, std::move(sn));
       rescale(b, xn);
       if (o_.detect_loop && b.points.size() > 8 && (c.x - ys_.front()).norm() < 0.5 * h &&

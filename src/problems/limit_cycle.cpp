@@ -113,9 +113,11 @@ bool LimitCycle::jacobian(const VectorXd& x, MatrixXd& J) const {
   model::dynamic_matrix(work_, w, N, D_);
   const model::MatrixXcd& D = D_;
   J.resize(2 * n_, dim());
-  // t: the part of dr beyond D dX; dz: dZ_e/dt.
-  auto column = [&](int col, const VectorXcd& dX, VectorXcd t, const VectorXcd& dz) {
-    t += D * dX;
+  // Column by column into per-thread scratch: t starts as the part of dr/dt at fixed gains, then
+  // gets the gains' amplitude derivatives through dz = dZ_e/dt.
+  thread_local VectorXcd t, dz;
+  dz.resize(static_cast<Eigen::Index>(ne));
+  auto column = [&](int col) {
     for (std::size_t e = 0; e < ne; ++e) {
       const int ie = static_cast<int>(e);
       const double a = std::abs(z(ie));
@@ -123,24 +125,23 @@ bool LimitCycle::jacobian(const VectorXd& x, MatrixXd& J) const {
     }
     put_column(J, col, t);
   };
-  const VectorXcd zero = VectorXcd::Zero(n_);
-  VectorXcd dz(static_cast<Eigen::Index>(ne));
   int k = 0;
   for (int j = 0; j < n_; ++j) {
     for (const cplx unit : {cplx(1.0), cplx(0.0, 1.0)}) {
       if (j == ref_ && unit.imag() != 0.0) continue;
       for (std::size_t e = 0; e < ne; ++e) dz(static_cast<int>(e)) = unit * (work_.c[e](j) + jw * work_.d[e](j));
-      column(j == ref_ ? iA() : k++, unit * VectorXcd::Unit(n_, j), zero, dz);
+      t = unit * D.col(j);
+      column(j == ref_ ? iA() : k++);
     }
   }
   // Frequency.
-  VectorXcd t = (-2.0 * w * work_.M).cast<cplx>() * Xv + cplx(0.0, 1.0) * (work_.C.cast<cplx>() * Xv);
+  t = (-2.0 * w * work_.M).cast<cplx>() * Xv + cplx(0.0, 1.0) * (work_.C.cast<cplx>() * Xv);
   for (std::size_t e = 0; e < ne; ++e) {
     const int ie = static_cast<int>(e);
     dz(ie) = cplx(0.0, 1.0) * work_.d[e].cast<cplx>().dot(Xv);
     t += (N[e] * dz(ie) + dNw[e] * z(ie)) * work_.b[e].cast<cplx>();
   }
-  column(iw(), zero, t, dz);
+  column(iw());
   // Parameter: every affine entry.
   t = (-w * w * dwork_.M + dwork_.K).cast<cplx>() * Xv + jw * (dwork_.C.cast<cplx>() * Xv);
   for (std::size_t e = 0; e < ne; ++e) {
@@ -148,7 +149,7 @@ bool LimitCycle::jacobian(const VectorXd& x, MatrixXd& J) const {
     dz(ie) = dwork_.c[e].cast<cplx>().dot(Xv) + jw * dwork_.d[e].cast<cplx>().dot(Xv);
     t += N[e] * (dwork_.b[e].cast<cplx>() * z(ie) + work_.b[e].cast<cplx>() * dz(ie));
   }
-  column(ip(), zero, t, dz);
+  column(ip());
   return true;
 }
 
