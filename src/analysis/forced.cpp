@@ -56,7 +56,7 @@ core::BranchRecord forced_record(const model::Model& m, const ForcedResponse& fr
   r.stability = "slow flow";
   r.plot = {"Forced response: " + m.name(), freq ? "omega" : "input_amplitude", "amplitude", {}, false, false,
             freq ? "forcing frequency (rad/s)" : "input amplitude",
-            "response amplitude of " + m.dofs()[static_cast<std::size_t>(o.output_dof)]};
+            "response amplitude of " + m.dofs()[static_cast<std::size_t>(o.output_dof)], {}};
   return r;
 }
 
@@ -179,7 +179,7 @@ core::BranchRecord fold_curve(const model::Model& m, const ForcedOptions& o) {
                  core::bound_monitor(fp.index_second(), 0.0, AR_hi, "input amplitude")};
   core::BranchRecord r = core::make_record(fp, "forced_fold_curve", m.name(), m.units(), "folds", "folds", co.tol);
   r.plot = {"Jump region: " + m.name(), "omega", "input_amplitude", {}, false, false, "forcing frequency (rad/s)",
-            "input amplitude"};
+            "input amplitude", {}};
   VectorXd d = VectorXd::Zero(fp.dim());
   d(fp.index_second()) = 1.0;
   const core::Branch b = core::trace_both_ways(fp, x0, d, co, fp.index_second());

@@ -62,7 +62,7 @@ core::BranchRecord hunting_record(const model::Model& m, const LimitCycle& lc, c
   core::BranchRecord r = core::make_record(lc, "hunting", m.name(), m.units(), "branch", "locus", o.steps.tol);
   r.stability = "table 4-1";
   r.plot = {"Hunting locus: " + m.name(), m.parameter(), "amplitude", {}, false, false, "",
-            "limit-cycle amplitude of " + m.dofs()[static_cast<std::size_t>(o.ref_dof)]};
+            "limit-cycle amplitude of " + m.dofs()[static_cast<std::size_t>(o.ref_dof)], {"linear_critical_speed"}};
   const model::HopfPoint hopf = model::linear_hopf(m, o.p_min, o.p_max);
   const std::string unit = lc.layout()[lc.ip()].unit;
   r.set("linear_critical_speed", hopf.found ? std::optional<double>(hopf.p) : std::nullopt, unit, hopf.why);
@@ -222,7 +222,7 @@ core::BranchRecord hunting_fold_curve(const model::Model& m, const HuntingOption
                  core::bound_monitor(lc.ip(), o.p_min, o.p_max, m.parameter()),
                  core::bound_monitor(lc.iA(), o.A_min, o.A_max, "amplitude")};
   core::BranchRecord r = core::make_record(fp, "hunting_fold_curve", m.name(), m.units(), "folds", "folds", co.tol);
-  r.plot = {"Nonlinear critical speed versus " + name + ": " + m.name(), name, m.parameter(), {}, false, false, "", ""};
+  r.plot = {"Nonlinear critical speed versus " + name + ": " + m.name(), name, m.parameter(), {}, false, false, "", "", {}};
   r.set("start_fold_speed", fold->values[static_cast<std::size_t>(locus.column(m.parameter()))],
         lc.layout()[lc.ip()].unit);
   r.set("start_value", q0, unit);

@@ -167,7 +167,7 @@ core::BranchRecord random_branch(const model::Model& m, const RandomOptions& o, 
   core::BranchRecord r = core::make_record(prob, "random_sweep", m.name(), m.units(), "sweep", "sweep", co.tol);
   r.summary = "sweep";
   r.plot = {"Statistical linearization continued in " + m.parameter() + ": " + m.name(), m.parameter(),
-            start.unknowns.front().label, {}, false, false, "", "standard deviation"};
+            start.unknowns.front().label, {}, false, false, "", "standard deviation", {}};
   for (std::size_t i = 1; i < start.unknowns.size(); ++i) r.plot.extra_y.push_back(start.unknowns[i].label);
   Eigen::VectorXd d = Eigen::VectorXd::Zero(k + 1);
   d(k) = 1.0;
@@ -201,7 +201,7 @@ core::BranchRecord random_record(const model::Model& m, const RandomOptions& o, 
   for (const auto& d : m.dofs()) r.columns.push_back({"S_" + d + "_ddot", "(unit/s^2)^2/(rad/s)"});
   for (const auto& e : m.elements) r.columns.push_back({"S_input_" + e.element->name(), "(unit)^2/(rad/s)"});
   r.plot = {"Response PSD: " + m.name(), "omega", "S_" + m.dofs().front(), {}, true, true, "frequency (rad/s)",
-            "PSD of the DOFs, one-sided"};
+            "PSD of the DOFs, one-sided", {}};
   for (std::size_t j = 1; j < m.dofs().size(); ++j) r.plot.extra_y.push_back("S_" + m.dofs()[j]);
   for (std::size_t i = 0; i < res.psd_w.size(); ++i) {
     core::Row row;

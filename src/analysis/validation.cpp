@@ -115,10 +115,10 @@ std::vector<LocusPoint> locus_points(const core::BranchRecord& r, const model::M
   // Each branch from its start outwards, then the other half from the start: the order in
   // which points are picked for simulation (as validation/REPORT.md was made).
   for (const auto& b : r.branches) {
+    if (b.rows == 0) continue;
     std::size_t first = b.start_row, last = b.start_row;
     while (first > 0 && r.rows[first - 1].branch == b.id) --first;
     while (last + 1 < r.rows.size() && r.rows[last + 1].branch == b.id) ++last;
-    if (b.rows == 0) continue;
     for (std::size_t i = b.start_row; i <= last; ++i) add(r.rows[i]);
     for (std::size_t i = b.start_row; i-- > first;) add(r.rows[i]);
   }
@@ -202,8 +202,9 @@ Validation validate_hunting(const model::Model& m, const HuntingOptions& ho, con
   v.df_critical = crit && crit->value ? *crit->value : 0.0;
   std::vector<std::size_t> near;
   const auto folds = rec.rows_of(core::SpecialKind::fold);
-  for (const core::Row* f : folds) near.push_back(nearest(pts, rec.value(static_cast<std::size_t>(f - rec.rows.data()), m.parameter()),
-                                                          rec.value(static_cast<std::size_t>(f - rec.rows.data()), "amplitude")));
+  const int kp = rec.column(m.parameter()), ka = rec.column("amplitude");
+  for (const core::Row* f : folds)
+    near.push_back(nearest(pts, f->values[static_cast<std::size_t>(kp)], f->values[static_cast<std::size_t>(ka)]));
   const auto idx = pick_points(pts.size(), near, n);
   for (std::size_t k = 0; k < idx.size(); ++k) {
     const LocusPoint& pt = pts[idx[k]];

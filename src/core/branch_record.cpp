@@ -55,7 +55,7 @@ std::vector<const Row*> BranchRecord::rows_of(SpecialKind kind) const {
 std::vector<const Row*> BranchRecord::points() const {
   std::vector<const Row*> out;
   for (const auto& r : rows)
-    if (r.label.empty() || r.label == kind_name(SpecialKind::bound)) out.push_back(&r);
+    if (r.label.empty() || r.label == kind_name(SpecialKind::bound)) out.push_back(&r);  // a bound ends a branch
   return out;
 }
 

@@ -1,5 +1,6 @@
 #include "dfcont/io/record_writer.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "dfcont/error.hpp"
@@ -113,9 +114,8 @@ std::string record_svg(const core::BranchRecord& r) {
   auto at = [](const core::Row& row, int k) { return row.values[static_cast<std::size_t>(k)]; };
   if (has_stability(r)) {
     std::vector<CurvePoint> pts;
-    for (const auto& row : r.rows)
-      if (row.label.empty() || row.label == "bound")
-        pts.push_back({row.branch, at(row, kx), yv(at(row, ky)), row.spectrum.stable()});
+    for (const core::Row* row : r.points())
+      pts.push_back({row->branch, at(*row, kx), yv(at(*row, ky)), row->spectrum.stable()});
     add_stability_runs(plot, pts, "stable", "unstable");
   } else {
     std::vector<std::string> ys = {p.y};
@@ -125,18 +125,29 @@ std::string record_svg(const core::BranchRecord& r) {
       Series s;
       s.label = ys[i];
       s.color = palette(i);
-      for (const auto& row : r.rows)
-        if (row.label.empty()) s.x.push_back(at(row, kx)), s.y.push_back(yv(at(row, k)));
+      for (const core::Row* row : r.points()) s.x.push_back(at(*row, kx)), s.y.push_back(yv(at(*row, k)));
       plot.add(s);
     }
   }
+  // Special points that coincide (a fold and the stability change it causes) share one marker.
+  std::vector<Marker> marks;
   for (const auto& s : r.specials) {
     if (s.kind == core::SpecialKind::bound) continue;
     const core::Row& row = r.rows[s.row];
-    plot.mark({at(row, kx), yv(at(row, ky)), core::kind_name(s.kind)});
+    const Marker m{at(row, kx), yv(at(row, ky)), core::kind_name(s.kind)};
+    auto same = [&](const Marker& o) {
+      return std::fabs(o.x - m.x) <= 1e-3 * std::max(std::fabs(m.x), 1e-300) &&
+             std::fabs(o.y - m.y) <= 1e-3 * std::max(std::fabs(m.y), 1e-300);
+    };
+    auto it = std::find_if(marks.begin(), marks.end(), same);
+    if (it == marks.end()) marks.push_back(m);
+    else if (it->label.find(m.label) == std::string::npos) it->label += ", " + m.label;
     for (const auto& [name, v] : s.values)
       if (name == "jumps_to_amplitude") plot.arrow({at(row, kx), yv(at(row, ky)), yv(v)});
   }
+  for (const auto& name : p.x_marks)
+    if (const core::Scalar* s = r.result(name); s && s->value) marks.push_back({*s->value, 0.0, name});
+  for (const auto& m : marks) plot.mark(m);
   return plot.str();
 }
 

@@ -52,6 +52,7 @@ struct PlotSpec {
   std::vector<std::string> extra_y;     // further columns on the same axes (tables: PSDs)
   bool log_x = false, log_y = false;
   std::string x_label, y_label;         // empty: "name (unit)"
+  std::vector<std::string> x_marks;     // results drawn as markers on the x axis (linear critical speed)
 };
 
 struct BranchRecord {
