@@ -39,6 +39,13 @@ bool has_section(const io::CaseConfig& cfg, const std::string& name) {
 }
 }  // namespace
 
+void require_section(const Case& c, const std::string& path, const std::string& section) {
+  const bool has = section == "hunting" ? c.hunting.has_value()
+                   : section == "forced" ? c.forced.has_value()
+                                         : section == "random" && c.random.has_value();
+  if (!has) throw Error("case file " + path + ": no [" + section + "] section (needed by a " + section + " analysis)");
+}
+
 Case load_case(const std::string& path, const std::vector<std::string>& overrides) {
   io::CaseConfig cfg(path, overrides);
   Case c{models::build_model(cfg), std::nullopt, std::nullopt, std::nullopt, {}};

@@ -199,7 +199,7 @@ core::BranchRecord fold_curve(const model::Model& m, const ForcedOptions& o) {
 
 ForcedCase load_forced_case(const std::string& path, const std::vector<std::string>& overrides) {
   Case c = load_case(path, overrides);
-  if (!c.forced) throw Error("case file " + path + ": no [forced] section (needed by a forced-response analysis)");
+  require_section(c, path, "forced");
   return {std::move(c.model), *c.forced};
 }
 

@@ -296,7 +296,7 @@ CriticalPoint ipopt_critical(const model::Model& m, const HuntingOptions& o) {
 
 HuntingCase load_hunting_case(const std::string& path, const std::vector<std::string>& overrides) {
   Case c = load_case(path, overrides);
-  if (!c.hunting) throw Error("case file " + path + ": no [hunting] section (needed by a hunting analysis)");
+  require_section(c, path, "hunting");
   return {std::move(c.model), *c.hunting};
 }
 

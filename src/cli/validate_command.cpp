@@ -251,9 +251,7 @@ int run_validate(const std::vector<std::string>& args) {
   if (which.empty()) which = c.hunting ? "hunting" : c.forced ? "forced" : "random";
   if (which != "hunting" && which != "forced" && which != "random")
     throw Error("--analysis '" + which + "' must be hunting, forced or random");
-  if (which == "random" && !c.random) throw Error(case_path + ": --analysis random needs a [random] section");
-  if (which == "hunting" && !c.hunting) throw Error(case_path + ": --analysis hunting needs a [hunting] section");
-  if (which == "forced" && !c.forced) throw Error(case_path + ": --analysis forced needs a [forced] section");
+  analysis::require_section(c, case_path, which);
   const bool quiet = a->quiet;
   c.sim.quiet = quiet;
   if (which == "random") return validate_random(case_path, c, out_dir);

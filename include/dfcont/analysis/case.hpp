@@ -38,5 +38,8 @@ struct Case {
   SimSettings sim;
 };
 Case load_case(const std::string& path, const std::vector<std::string>& overrides = {});
+// Throws "case file PATH: no [SECTION] section (needed by a SECTION analysis)" unless the case
+// has that analysis section (hunting, forced or random).
+void require_section(const Case& c, const std::string& path, const std::string& section);
 
 }  // namespace dfcont::analysis
