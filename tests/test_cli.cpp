@@ -11,21 +11,7 @@
 namespace fs = std::filesystem;
 
 namespace {
-int run(const std::string& args, std::string* err = nullptr) {
-  // One file per process and call: ctest runs these tests in parallel processes.
-  static int calls = 0;
-  const std::string errfile = (fs::temp_directory_path() / ("dfcont_cli_err_" + std::to_string(::getpid()) + "_" +
-                                                            std::to_string(++calls) + ".txt")).string();
-  const int rc = std::system((std::string(DFCONT_CLI) + " " + args + " >/dev/null 2>" + errfile).c_str());
-  if (err) {
-    std::ifstream in(errfile);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    *err = ss.str();
-  }
-  fs::remove(errfile);
-  return WEXITSTATUS(rc);
-}
+int run(const std::string& args, std::string* err = nullptr) { return dfcont::test::cli(args, err); }
 }  // namespace
 
 TEST(Cli, HelpAndVersion) {

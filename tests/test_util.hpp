@@ -1,10 +1,17 @@
 #pragma once
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <map>
+#include <sstream>
 #include <string>
 
 #include "dfcont/core/branch_record.hpp"
@@ -47,6 +54,24 @@ template <class F>
     return ::testing::AssertionSuccess();
   }
   return ::testing::AssertionFailure() << "no dfcont::Error thrown";
+}
+
+// Runs the dfcont binary with `args` (a shell command line); returns its exit status and, when
+// asked, what it printed on stderr. One file per process and call: ctest runs tests in parallel.
+inline int cli(const std::string& args, std::string* err = nullptr) {
+  namespace fs = std::filesystem;
+  static int calls = 0;
+  const std::string errfile = (fs::temp_directory_path() / ("dfcont_cli_err_" + std::to_string(::getpid()) + "_" +
+                                                            std::to_string(++calls) + ".txt")).string();
+  const int rc = std::system((std::string(DFCONT_CLI) + " " + args + " >/dev/null 2>" + errfile).c_str());
+  if (err) {
+    std::ifstream in(errfile);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    *err = ss.str();
+  }
+  fs::remove(errfile);
+  return WEXITSTATUS(rc);
 }
 
 // Rows of a branch record read by column name, for assertions: `x` is the record's parameter

@@ -79,6 +79,14 @@ RandomOptions RandomOptions::read(io::CaseConfig& cfg, const model::Model& m) {
 }
 
 RandomResult random_response(const model::Model& m, const RandomOptions& o) {
+  // The fixed point starts from the small-amplitude linear model; an undamped or unstable one
+  // has no stationary response, and the frequency integrals would only find that out slowly.
+  const auto ev = model::eigenvalues(model::state_matrix(m.at(m.parameter_value()), 0.0, model::linear_gains(m)));
+  if (!(ev.front().real() < 0.0))
+    throw Error("random response of model '" + m.name() + "': the linear model at " + m.parameter() + " = " +
+                fmt(m.parameter_value()) + " is not asymptotically stable (eigenvalue " + fmt(ev.front().real()) +
+                (ev.front().imag() >= 0 ? " + " : " - ") + fmt(std::fabs(ev.front().imag())) +
+                "j): a stationary random response needs damping");
   RandomResult r;
   const problems::RandomResponse rr(m, o.input, o.hysteresis);
   r.unknowns = rr.unknowns();

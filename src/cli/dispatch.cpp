@@ -5,6 +5,7 @@
 
 #include "dfcont/cli/commands.hpp"
 #include "dfcont/error.hpp"
+#include "dfcont/io/output.hpp"
 
 namespace dfcont::cli {
 
@@ -56,6 +57,7 @@ std::optional<CaseArgs> parse_case_args(const std::string& command, const std::v
   if (a.case_path.empty()) throw Error("no CASE file given (see dfcont " + command + " --help)");
   a.quiet = a.vm.count("quiet") > 0;
   if (a.out_dir.empty()) a.out_dir = default_out_dir(a.case_path);
+  io::check_writable(a.out_dir);  // before the computation, not after it
   return a;
 }
 

@@ -70,7 +70,11 @@ int run_hunting(const std::vector<std::string>& args) {
   }
   io::write_record(r, a->out_dir, extra);
   std::cout << "wrote " << a->out_dir << "/branch.csv, summary.json and locus.svg (" << r.rows.size() << " rows)\n";
-  return r.result("nonlinear_critical_speed")->value ? 0 : 1;
+  if (r.result("nonlinear_critical_speed")->value) return 0;
+  std::cerr << "dfcont hunting: no limit cycle found;";
+  for (const auto& b : r.branches) std::cerr << " branch " << b.id << " (" << b.description << "): " << b.stop_reason << ";";
+  std::cerr << "\n";
+  return 1;
 }
 
 }  // namespace dfcont::cli

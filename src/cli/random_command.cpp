@@ -40,6 +40,11 @@ int run_random(const std::vector<std::string>& args) {
   }
   std::cout << "wrote " << a->out_dir << "/summary.json, psd.csv and psd.svg (" << r.frequency.iterations
             << (c.random->substitution ? " substitution" : " Newton") << " iterations)\n";
+  if (r.lyapunov_run && !r.lyapunov.converged) {
+    std::cerr << "dfcont random: the Lyapunov solver did not converge (" << r.lyapunov.why
+              << "); the frequency-domain results are written, the cross-check is missing\n";
+    return 1;
+  }
   return 0;
 }
 

@@ -13,16 +13,15 @@ namespace fs = std::filesystem;
 using D = Domain;
 
 std::string resolve_data_path(const std::string& path, const std::string& base_dir) {
-  if (path.empty() || fs::exists(path)) return path;
-  if (!base_dir.empty() && fs::exists(fs::path(base_dir) / path)) return (fs::path(base_dir) / path).string();
-  const fs::path src = fs::path(DFCONT_SOURCE_DIR) / path;
-  if (fs::exists(src)) return src.string();
-  return path;
+  const fs::path p(path);
+  if (path.empty() || p.is_absolute() || base_dir.empty()) return path;
+  return (fs::path(base_dir) / p).lexically_normal().string();
 }
 
 namespace {
 
-const char* kDefaultGeometry = "cases/data/synthetic_wheelrail.csv";
+// The shipped synthetic geometry (for `dfcont df` without a file); case files name their own.
+const char* kDefaultGeometry = DFCONT_SOURCE_DIR "/cases/data/synthetic_wheelrail.csv";
 
 // The table named by parameter 'file'; a read error also names the element and the parameter.
 io::Table read_file_param(const Params& p) {

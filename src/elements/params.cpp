@@ -1,4 +1,5 @@
 #include "dfcont/elements/params.hpp"
+#include "dfcont/io/text.hpp"
 
 #include <cmath>
 #include <cstdlib>
@@ -8,13 +9,7 @@
 namespace dfcont::elements {
 
 namespace {
-bool parse_number(const std::string& s, double& out) {
-  if (s.empty()) return false;
-  char* end = nullptr;
-  out = std::strtod(s.c_str(), &end);
-  while (end && *end == ' ') ++end;
-  return end && *end == '\0';
-}
+bool parse_number(const std::string& s, double& out) { return io::parse_double(s, out); }
 
 std::string known_list(const std::vector<ParamSpec>& specs) {
   std::string s;

@@ -1,4 +1,5 @@
 #include "dfcont/io/case_file.hpp"
+#include "dfcont/io/text.hpp"
 
 #include <algorithm>
 #include <boost/program_options.hpp>
@@ -15,6 +16,12 @@ namespace dfcont::io {
 namespace po = boost::program_options;
 
 namespace {
+// Control bytes (a NUL would silently cut a number) are refused wherever a value comes from.
+void reject_control(const std::string& where, const std::string& key, const std::string& value) {
+  if (const std::size_t at = control_byte(key + value))
+    throw Error(where + ": key '" + shown(key) + "' = '" + shown(value) + "' has a control byte (at character " +
+                std::to_string(at > key.size() ? at - key.size() : at) + ")");
+}
 std::string key_name(const std::string& full) {
   const auto dot = full.rfind('.');
   return dot == std::string::npos ? full : full.substr(dot + 1);
@@ -27,6 +34,7 @@ std::string section_of(const std::string& full) {
 
 CaseConfig::CaseConfig(const std::string& path, const std::vector<std::string>& overrides) : path_(path) {
   if (!path.empty()) {
+    if (std::filesystem::is_directory(path)) throw Error("case file " + path + ": is a directory, not a case file");
     std::ifstream in(path);
     if (!in) throw Error("case file " + path + ": cannot open");
     po::parsed_options parsed(nullptr);
@@ -37,6 +45,7 @@ CaseConfig::CaseConfig(const std::string& path, const std::vector<std::string>& 
     }
     for (const auto& o : parsed.options) {
       const std::string value = o.value.empty() ? "" : o.value.front();
+      reject_control(where(), o.string_key, value);
       if (values_.count(o.string_key)) throw Error("case file " + path + ": key '" + o.string_key + "' is given twice");
       if (o.string_key.find('.') == std::string::npos)
         throw Error("case file " + path + ": key '" + o.string_key + "' is outside any [section]");
@@ -48,6 +57,7 @@ CaseConfig::CaseConfig(const std::string& path, const std::vector<std::string>& 
     const auto eq = ov.find('=');
     if (eq == std::string::npos || eq == 0) throw Error("--set '" + ov + "': expected key=value");
     const std::string key = ov.substr(0, eq), value = ov.substr(eq + 1);
+    reject_control("--set", key, value);
     if (key.find('.') != std::string::npos) {
       values_[key] = value;  // a full key not in the file is checked by finish()
       if (std::find(order_.begin(), order_.end(), key) == order_.end()) order_.push_back(key);
@@ -75,7 +85,8 @@ std::string CaseConfig::where() const { return path_.empty() ? "command line" : 
 
 std::string CaseConfig::dir() const {
   if (path_.empty()) return "";
-  return std::filesystem::path(path_).parent_path().string();
+  const std::string d = std::filesystem::path(path_).parent_path().string();
+  return d.empty() ? "." : d;
 }
 
 std::optional<std::string> CaseConfig::lookup(const std::string& key) {
@@ -98,11 +109,9 @@ double CaseConfig::num(const std::string& key, std::optional<double> def) {
     if (def) return *def;
     throw Error(where() + ": missing key '" + key + "'");
   }
-  char* end = nullptr;
-  const double d = std::strtod(v->c_str(), &end);
-  while (end && (*end == ' ' || *end == '\t')) ++end;
-  if (v->empty() || *end != '\0') throw Error(where() + ": key '" + key + "' = '" + *v + "' is not a number");
-  if (!std::isfinite(d)) throw Error(where() + ": key '" + key + "' = '" + *v + "' is not a finite number");
+  double d = 0.0;
+  if (!parse_double(*v, d)) throw Error(where() + ": key '" + key + "' = '" + shown(*v) + "' is not a number");
+  if (!std::isfinite(d)) throw Error(where() + ": key '" + key + "' = '" + shown(*v) + "' is not a finite number");
   return d;
 }
 
@@ -128,7 +137,7 @@ bool CaseConfig::flag(const std::string& key, std::optional<bool> def) {
   }
   if (*v == "true" || *v == "yes" || *v == "1" || *v == "on") return true;
   if (*v == "false" || *v == "no" || *v == "0" || *v == "off") return false;
-  throw Error(where() + ": key '" + key + "' = '" + *v + "' must be true or false");
+  throw Error(where() + ": key '" + key + "' = '" + shown(*v) + "' must be true or false");
 }
 
 std::vector<double> parse_number_list(const std::string& text, const std::string& what) {
@@ -136,15 +145,13 @@ std::vector<double> parse_number_list(const std::string& text, const std::string
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const double d = std::strtod(item.c_str(), &end);
-    while (end && *end == ' ') ++end;
-    if (item.find_first_not_of(' ') == std::string::npos || *end != '\0' || !std::isfinite(d))
-      throw Error(what + " = '" + text + "': item '" + item + "' is not a finite number");
+    double d = 0.0;
+    if (!parse_double(item, d) || !std::isfinite(d))
+      throw Error(what + " = '" + shown(text) + "': item '" + shown(item) + "' is not a finite number");
     out.push_back(d);
   }
   if (out.empty() || (!text.empty() && text.back() == ','))
-    throw Error(what + " = '" + text + "': an empty item is not a number");
+    throw Error(what + " = '" + shown(text) + "': an empty item is not a number");
   return out;
 }
 

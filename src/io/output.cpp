@@ -11,21 +11,59 @@ namespace dfcont::io {
 
 namespace fs = std::filesystem;
 
-void write_atomic(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+namespace {
+std::string tmp_name(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
+
+// Writes the temporary file of `path`; on failure removes it and throws.
+void write_tmp(const std::string& path, const std::string& content) {
+  const std::string tmp = tmp_name(path);
+  std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+  if (!out) throw Error(path + ": cannot open for writing");
+  out << content;
+  out.flush();
+  if (!out) {
+    out.close();
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw Error(path + ": write failed (disk full?)");
+  }
+}
+}  // namespace
+
+void write_atomic(const std::string& path, const std::string& content) { write_set({{path, content}}); }
+
+void write_set(const std::vector<std::pair<std::string, std::string>>& files) {
+  std::size_t written = 0;
+  try {
+    for (; written < files.size(); ++written) write_tmp(files[written].first, files[written].second);
+  } catch (...) {
+    std::error_code ec;
+    for (std::size_t i = 0; i < written; ++i) fs::remove(tmp_name(files[i].first), ec);
+    throw;
+  }
+  // Every file of the set is complete before the first is replaced.
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    std::error_code ec;
+    fs::rename(tmp_name(files[i].first), files[i].first, ec);
+    if (ec) {
+      for (std::size_t j = i; j < files.size(); ++j) fs::remove(tmp_name(files[j].first), ec);
+      throw Error(files[i].first + ": cannot rename temporary file: " + ec.message() +
+                  (i > 0 ? " (the set is incomplete: " + std::to_string(i) + " of " + std::to_string(files.size()) +
+                               " files replaced)"
+                         : ""));
+    }
+  }
+}
+
+void check_writable(const std::string& dir) {
+  ensure_dir(dir);
+  const std::string probe = tmp_name(dir + "/.dfcont_probe");
   {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error(path + ": cannot open for writing");
-    out << content;
-    out.flush();
-    if (!out) throw Error(path + ": write failed");
+    std::ofstream out(probe, std::ios::binary | std::ios::trunc);
+    if (!out) throw Error(dir + ": output directory is not writable");
   }
   std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp);
-    throw Error(path + ": cannot rename temporary file: " + ec.message());
-  }
+  fs::remove(probe, ec);
 }
 
 void ensure_dir(const std::string& dir) {

@@ -157,9 +157,8 @@ void write_record(const core::BranchRecord& r, const std::string& dir, const Jso
     for (const auto& [k, v] : extra.items()) j.set(k, v);
   const std::string csv = record_csv(r), svg = record_svg(r);
   ensure_dir(dir);
-  write_atomic(dir + "/" + r.table + ".csv", csv);
-  write_atomic(dir + "/" + r.summary + ".json", j.dump());
-  write_atomic(dir + "/" + r.plot_file + ".svg", svg);
+  write_set({{dir + "/" + r.table + ".csv", csv}, {dir + "/" + r.summary + ".json", j.dump()},
+             {dir + "/" + r.plot_file + ".svg", svg}});
 }
 
 }  // namespace dfcont::io

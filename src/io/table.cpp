@@ -1,4 +1,5 @@
 #include "dfcont/io/table.hpp"
+#include "dfcont/io/text.hpp"
 
 #include <algorithm>
 
@@ -67,13 +68,12 @@ Table read_table(const std::string& path, const std::vector<std::string>& text_c
         t.text[i].push_back(cells[i]);
         continue;
       }
-      char* end = nullptr;
-      const double v = std::strtod(cells[i].c_str(), &end);
-      if (cells[i].empty() || *end != '\0')
-        throw Error(path + ":" + std::to_string(lineno) + ": column '" + t.names[i] + "' value '" + cells[i] +
+      double v = 0.0;
+      if (!parse_double(cells[i], v))
+        throw Error(path + ":" + std::to_string(lineno) + ": column '" + t.names[i] + "' value '" + shown(cells[i]) +
                     "' is not a number");
       if (!std::isfinite(v))
-        throw Error(path + ":" + std::to_string(lineno) + ": column '" + t.names[i] + "' value '" + cells[i] +
+        throw Error(path + ":" + std::to_string(lineno) + ": column '" + t.names[i] + "' value '" + shown(cells[i]) +
                     "' is not finite");
       t.columns[i].push_back(v);
     }

@@ -1,5 +1,7 @@
 #include "dfcont/models/matrix_model.hpp"
 
+#include <algorithm>
+
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -7,6 +9,7 @@
 
 #include "dfcont/elements/catalog.hpp"
 #include "dfcont/error.hpp"
+#include "dfcont/io/text.hpp"
 
 namespace dfcont::models {
 
@@ -179,24 +182,38 @@ Affine parse_affine(const std::string& text, const std::string& parameter, const
   return AffineReader(text, parameter, where).read();
 }
 
+namespace {
+// A list of names (DOFs, inputs): each a word (letters, digits, '_', starting with a letter) that
+// can head a CSV column and a JSON key, none twice.
+std::vector<std::string> names(const io::CaseConfig& cfg, const std::string& key, const std::string& text) {
+  std::vector<std::string> out;
+  for (const auto& d : split(text, ',')) {
+    const bool word = !d.empty() && std::isalpha(static_cast<unsigned char>(d[0])) &&
+                      std::all_of(d.begin(), d.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+    if (!word)
+      throw Error(cfg.where() + ": key '" + key + "' has the name '" + io::shown(d) +
+                  "' (names are letters, digits and '_', starting with a letter)");
+    if (std::find(out.begin(), out.end(), d) != out.end())
+      throw Error(cfg.where() + ": key '" + key + "' names '" + d + "' twice");
+    out.push_back(d);
+  }
+  return out;
+}
+}  // namespace
+
 model::Model matrix_model(io::CaseConfig& cfg) {
   const std::string p = cfg.text("matrix.parameter", "V");
   if (p.empty() || !std::isalpha(static_cast<unsigned char>(p[0])))
     throw Error(cfg.where() + ": key 'matrix.parameter' = '" + p + "' must be a name (letters first)");
-  std::vector<std::string> dofs;
-  for (const auto& d : split(cfg.text("matrix.dofs"), ',')) {
-    if (d.empty()) throw Error(cfg.where() + ": key 'matrix.dofs' has an empty name");
-    dofs.push_back(d);
-  }
+  const std::vector<std::string> dofs = names(cfg, "matrix.dofs", cfg.text("matrix.dofs"));
   const std::size_t n = dofs.size();
   model::Model m(cfg.text("matrix.name", "matrix"), dofs, p, cfg.text("matrix.units", "as given in the case file"));
   m.M = read_matrix(cfg, "matrix.M", n, p, true, n);
   m.C = read_matrix(cfg, "matrix.C", n, p, false, n);
   m.K = read_matrix(cfg, "matrix.K", n, p, false, n);
   // Inputs (track alignment, forces): Bu u + Bd u' on the right-hand side, lag per input.
-  std::vector<std::string> inputs;
-  for (const auto& u : split(cfg.text("matrix.inputs", ""), ','))
-    if (!u.empty()) inputs.push_back(u);
+  const std::string in_text = cfg.text("matrix.inputs", "");
+  const std::vector<std::string> inputs = in_text.empty() ? std::vector<std::string>{} : names(cfg, "matrix.inputs", in_text);
   m.set_inputs(inputs);
   const std::size_t ni = inputs.size();
   if (ni > 0) {

@@ -26,7 +26,9 @@ const ElementInfo& element_info(const std::string& kind);
 ElementPtr make_element(const std::string& kind, const std::string& name,
                         const std::map<std::string, std::string>& given);
 
-// Resolves a data-file path: as given, else relative to `base_dir`, else to the source tree.
+// Resolves a data-file path: an absolute path as given; a relative one against `base_dir` (the
+// case file's directory) only, never the working directory first, so a case means the same
+// wherever it is run; with no `base_dir` (no case file) relative to the working directory.
 std::string resolve_data_path(const std::string& path, const std::string& base_dir = "");
 
 }  // namespace dfcont::elements

@@ -10,6 +10,11 @@
 namespace dfcont::io {
 
 void write_atomic(const std::string& path, const std::string& content);
+// A set of files (path, content) written together: every temporary file is complete before the
+// first is renamed into place; a failed write removes all temporaries and replaces nothing.
+void write_set(const std::vector<std::pair<std::string, std::string>>& files);
+// Creates `dir` if needed and checks a file can be written there (before a long computation).
+void check_writable(const std::string& dir);
 // Creates the directory (and parents); error names it.
 void ensure_dir(const std::string& dir);
 

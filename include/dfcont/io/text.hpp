@@ -1,0 +1,16 @@
+#pragma once
+// Checked text handling shared by every reader: numbers that must be the whole text, and values
+// shown in messages safely (control bytes escaped, long values cut).
+#include <string>
+
+namespace dfcont::io {
+
+// The whole of `s` (spaces and tabs around allowed) is one number; a NUL or any other byte after
+// it makes it not a number.
+bool parse_double(const std::string& s, double& out);
+// `s` for an error message: control bytes as \xNN, at most 80 characters ("... (N bytes)").
+std::string shown(const std::string& s);
+// Position (1-based) of the first control byte (below 0x20 but tab, or 0x7f), 0 when none.
+std::size_t control_byte(const std::string& s);
+
+}  // namespace dfcont::io
