@@ -10,6 +10,7 @@
 #include "dfcont/elements/catalog.hpp"
 #include "dfcont/io/output.hpp"
 #include "dfcont/io/text.hpp"
+#include "dfcont/models/builtin_models.hpp"
 #include "test_util.hpp"
 
 using namespace dfcont;
@@ -123,4 +124,8 @@ TEST(Reliability, SmallerDefects) {
       [] { analysis::load_case(case_path("matrix_wheelset.ini"), {"matrix.dofs=y_w, y_w"}); }, {"twice"}));
   EXPECT_TRUE(test::throws_with([] { analysis::load_case(case_path("duffing_hardening.ini"), {"AR_max=-1"}); },
                                 {"forced.AR_max"}));
+  // An element's physical parameters are required in a case file (a deadband without K used K = 1).
+  io::CaseConfig cfg("", {"model.type=matrix", "model.V=1", "matrix.dofs=x", "matrix.M=1", "matrix.K=1",
+                          "element.gap.kind=deadband", "element.gap.c=1", "element.gap.b=1", "element.gap.delta=0.1"});
+  EXPECT_TRUE(test::throws_with([&] { models::build_model(cfg); }, {"element.gap", "missing key 'K'"}));
 }

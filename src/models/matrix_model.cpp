@@ -1,6 +1,7 @@
 #include "dfcont/models/matrix_model.hpp"
 
 #include <algorithm>
+#include <set>
 
 #include <cctype>
 #include <cmath>
@@ -168,6 +169,18 @@ model::ElementTerm read_element(io::CaseConfig& cfg, const std::string& section,
     t.gd = read_vector(pop("gd", none), ni, p, where + " key 'gd'");
   }
   if (keys.count("file")) keys["file"] = elements::resolve_data_path(keys["file"], cfg.dir());
+  // A physical number of an element is never taken from the catalog's placeholder default in a
+  // case file (K = 1, delta = 1 for a deadband would be a silent wrong model). Numbers whose
+  // default is the neutral value (a scale of 1, no clearance or preload) and the seed's optional
+  // auxiliary slope may be left out.
+  static const std::set<std::string> neutral = {"scale", "clearance", "preload", "Kbar"};
+  try {
+    for (const auto& spec : elements::element_info(kind).params)
+      if (spec.domain != elements::Domain::text && !neutral.count(spec.name) && !keys.count(spec.name))
+        throw Error("missing key '" + spec.name + "' (" + spec.help + "); element parameters are not defaulted in a case file");
+  } catch (const Error& e) {
+    throw Error(where + ": " + e.what());
+  }
   try {
     t.element = elements::make_element(kind, name, keys);
   } catch (const Error& e) {
