@@ -58,6 +58,9 @@ TEST(Reliability, DataFilesAreResolvedAgainstTheCaseFileOnly) {
   hc.options.quiet = true;
   const auto r = analysis::trace_hunting(hc.model, hc.options);
   EXPECT_TRUE(test::near_rel(r.number("nonlinear_critical_speed"), 139.31724043322609, 1e-10));
+  // The resolved path is recorded with the model (written to summary.json as provenance).
+  ASSERT_EQ(hc.model.data_files.size(), 1u);
+  EXPECT_EQ(hc.model.data_files[0], std::string(DFCONT_SOURCE_DIR) + "/cases/data/synthetic_wheelrail.csv");
   fs::remove_all(dir);
 }
 

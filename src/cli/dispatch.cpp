@@ -61,6 +61,14 @@ std::optional<CaseArgs> parse_case_args(const std::string& command, const std::v
   return a;
 }
 
+io::Json provenance(const CaseArgs& a, const model::Model& m) {
+  io::Json sets = io::Json::array(), files = io::Json::array();
+  for (const auto& s : a.sets) sets.push(s);
+  for (const auto& f : m.data_files) files.push(f);
+  return io::Json::object().set("version", DFCONT_VERSION).set("case", a.case_path).set("overrides", sets).set(
+      "data_files", files);
+}
+
 namespace {
 void usage(std::ostream& os) {
   os << "dfcont " << DFCONT_VERSION

@@ -27,7 +27,7 @@ int run_forced(const std::vector<std::string>& args) {
   fc.options.quiet = a->quiet;
   const bool two = a->vm.count("two-parameter") > 0;
   const core::BranchRecord r = two ? analysis::fold_curve(fc.model, fc.options) : analysis::trace_forced(fc.model, fc.options);
-  io::write_record(r, a->out_dir);
+  io::write_record(r, a->out_dir, io::Json::object().set("provenance", provenance(*a, fc.model)));
   std::cout << "wrote " << a->out_dir << "/" << r.table << ".csv, summary.json and " << r.plot_file << ".svg ("
             << r.rows.size() << " rows, " << r.specials.size() << " special points)\n";
   return r.rows.empty() ? 1 : 0;

@@ -30,7 +30,7 @@ int two_parameter(const analysis::HuntingCase& hc, const CaseArgs& a, const std:
   if (!range.empty()) lh = io::parse_number_list(range, "--range");
   if (lh.size() != 2) throw Error("--range '" + range + "' must be LO,HI");
   const core::BranchRecord r = analysis::hunting_fold_curve(hc.model, hc.options, name, lh[0], lh[1]);
-  io::write_record(r, a.out_dir);
+  io::write_record(r, a.out_dir, io::Json::object().set("provenance", provenance(a, hc.model)));
   std::cout << "wrote " << a.out_dir << "/folds.csv, summary.json and folds.svg (" << r.rows.size()
             << " fold points in " << name << ")\n";
   return r.rows.empty() ? 1 : 0;
@@ -62,7 +62,7 @@ int run_hunting(const std::vector<std::string>& args) {
     throw Error("--method '" + method + "' must be continuation or eigen");
   if (!second.empty()) return two_parameter(hc, *a, second, range);
   const core::BranchRecord r = method == "eigen" ? analysis::eigen_hunting(m, o, steps) : analysis::trace_hunting(m, o);
-  io::Json extra = io::Json::object();
+  io::Json extra = io::Json::object().set("provenance", provenance(*a, m));
   if (a->vm.count("ipopt")) {
     const analysis::CriticalPoint c = analysis::ipopt_critical(m, o);
     if (!o.quiet) std::cerr << "hunting: Ipopt critical " << m.parameter() << ": " << (c.ok ? fmt(c.p) : c.status) << "\n";

@@ -32,10 +32,11 @@ int run_random(const std::vector<std::string>& args) {
   }
   if (!a->quiet) std::cerr << "random: solving the statistical-linearization fixed point\n";
   const analysis::RandomResult r = analysis::random_response(m, *c.random);
-  io::write_record(analysis::random_record(m, *c.random, r), a->out_dir);
+  const io::Json prov = io::Json::object().set("provenance", provenance(*a, m));
+  io::write_record(analysis::random_record(m, *c.random, r), a->out_dir, prov);
   if (!sweep.empty()) {
     const core::BranchRecord b = analysis::random_branch(m, *c.random, range[0], range[1]);
-    io::write_record(b, a->out_dir);
+    io::write_record(b, a->out_dir, prov);
     std::cout << "wrote " << a->out_dir << "/sweep.csv, sweep.json and sweep.svg (" << b.rows.size() << " rows)\n";
   }
   std::cout << "wrote " << a->out_dir << "/summary.json, psd.csv and psd.svg (" << r.frequency.iterations

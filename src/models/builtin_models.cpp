@@ -145,6 +145,7 @@ Model wheelset_geometry(const core::ParameterSet& p, const std::string& file, co
       term(elements::make_element("wheelrail", "conicity", with("conicity")), {1, 0}, {0, 0}, {0, 2 * f33 * a / r0})};
   for (auto& g : geometry) g.g = {-1.0};
   m.elements.insert(m.elements.begin(), geometry.begin(), geometry.end());
+  m.data_files.push_back(file);
   return m;
 }
 

@@ -140,8 +140,9 @@ model::AffineMatrix read_matrix(io::CaseConfig& cfg, const std::string& key, std
   return m;
 }
 
+// `files` collects the resolved data files the element reads.
 model::ElementTerm read_element(io::CaseConfig& cfg, const std::string& section, std::size_t n, std::size_t ni,
-                                const std::string& p) {
+                                const std::string& p, std::vector<std::string>& files) {
   auto keys = cfg.take_section(section);
   const std::string name = section.substr(std::string("element.").size());
   const std::string where = cfg.where() + ": [" + section + "]";
@@ -168,7 +169,10 @@ model::ElementTerm read_element(io::CaseConfig& cfg, const std::string& section,
     t.g = read_vector(pop("g", none), ni, p, where + " key 'g'");
     t.gd = read_vector(pop("gd", none), ni, p, where + " key 'gd'");
   }
-  if (keys.count("file")) keys["file"] = elements::resolve_data_path(keys["file"], cfg.dir());
+  if (keys.count("file")) {
+    keys["file"] = elements::resolve_data_path(keys["file"], cfg.dir());
+    files.push_back(keys["file"]);
+  }
   // A physical number of an element is never taken from the catalog's placeholder default in a
   // case file (K = 1, delta = 1 for a deadband would be a silent wrong model). Numbers whose
   // default is the neutral value (a scale of 1, no clearance or preload) and the seed's optional
@@ -236,7 +240,7 @@ model::Model matrix_model(io::CaseConfig& cfg) {
     for (std::size_t j = 0; j < ni; ++j) zeros += j ? ", 0" : "0";
     m.lag = read_vector(cfg.text("matrix.lag", zeros), ni, p, cfg.where() + ": key 'matrix.lag'");
   }
-  for (const auto& s : cfg.sections("element.")) m.elements.push_back(read_element(cfg, s, n, ni, p));
+  for (const auto& s : cfg.sections("element.")) m.elements.push_back(read_element(cfg, s, n, ni, p, m.data_files));
   return m;
 }
 

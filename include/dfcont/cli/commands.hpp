@@ -7,6 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "dfcont/io/output.hpp"
+#include "dfcont/model/model.hpp"
+
 namespace dfcont::cli {
 
 struct Command {
@@ -33,6 +36,9 @@ struct CaseArgs {
 // for --help (then returns nothing). A missing CASE is an error naming the command.
 std::optional<CaseArgs> parse_case_args(const std::string& command, const std::vector<std::string>& args,
                                         boost::program_options::options_description& own, const std::string& help_tail);
+
+// What produced a result, for summary.json: the case file, its overrides, the resolved data files.
+io::Json provenance(const CaseArgs& a, const model::Model& m);
 
 int run_df(const std::vector<std::string>& args);
 int run_hunting(const std::vector<std::string>& args);

@@ -76,6 +76,7 @@ class Model {
 
   AffineMatrix M, C, K;
   std::vector<ElementTerm> elements;
+  std::vector<std::string> data_files;  // resolved paths of the tables the model reads (provenance)
   // Inputs: names; Bu, Bd are n x inputs; lag has one entry per input.
   std::vector<std::string> inputs;
   AffineMatrix Bu, Bd;
