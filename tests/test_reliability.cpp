@@ -127,6 +127,14 @@ TEST(Reliability, SmallerDefects) {
       [] { analysis::load_case(case_path("matrix_wheelset.ini"), {"matrix.dofs=y_w, y_w"}); }, {"twice"}));
   EXPECT_TRUE(test::throws_with([] { analysis::load_case(case_path("duffing_hardening.ini"), {"AR_max=-1"}); },
                                 {"forced.AR_max"}));
+  // A megabyte value is cut in the message, not echoed whole.
+  try {
+    analysis::load_case(case_path("duffing_hardening.ini"), {"matrix.C=" + std::string(1000000, '1') + "x"});
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_LT(std::string(e.what()).size(), 400u);
+    EXPECT_NE(std::string(e.what()).find("matrix.C"), std::string::npos);
+  }
   // An element's physical parameters are required in a case file (a deadband without K used K = 1).
   io::CaseConfig cfg("", {"model.type=matrix", "model.V=1", "matrix.dofs=x", "matrix.M=1", "matrix.K=1",
                           "element.gap.kind=deadband", "element.gap.c=1", "element.gap.b=1", "element.gap.delta=0.1"});

@@ -33,12 +33,12 @@ Params::Params(std::string owner, const std::vector<ParamSpec>& specs,
     if (p.domain == Domain::text) continue;  // empty text means "use the documented default"
     if (value.empty()) throw Error(owner_ + ": parameter '" + p.name + "' is required (" + p.help + ")");
     double v = 0.0;
-    if (!parse_number(value, v)) throw Error(owner_ + ": parameter '" + p.name + "' = '" + value + "' is not a number");
-    if (!std::isfinite(v)) throw Error(owner_ + ": parameter '" + p.name + "' = " + value + " is not a finite number");
+    if (!parse_number(value, v)) throw Error(owner_ + ": parameter '" + p.name + "' = '" + io::shown(value) + "' is not a number");
+    if (!std::isfinite(v)) throw Error(owner_ + ": parameter '" + p.name + "' = " + io::shown(value) + " is not a finite number");
     if (p.domain == Domain::positive && !(v > 0.0))
-      throw Error(owner_ + ": parameter '" + p.name + "' = " + value + " must be > 0");
+      throw Error(owner_ + ": parameter '" + p.name + "' = " + io::shown(value) + " must be > 0");
     if (p.domain == Domain::nonnegative && !(v >= 0.0))
-      throw Error(owner_ + ": parameter '" + p.name + "' = " + value + " must be >= 0");
+      throw Error(owner_ + ": parameter '" + p.name + "' = " + io::shown(value) + " must be >= 0");
     num_[p.name] = v;
   }
 }

@@ -171,7 +171,7 @@ std::string CaseConfig::choice(const std::string& key, const std::vector<std::st
   std::string set;
   for (std::size_t i = 0; i < allowed.size(); ++i)
     set += (i == 0 ? "" : i + 1 == allowed.size() ? " or " : ", ") + allowed[i];
-  throw Error(where() + ": key '" + key + "' = '" + v + "' must be " + set);
+  throw Error(where() + ": key '" + key + "' = '" + shown(v) + "' must be " + set);
 }
 
 std::vector<std::string> CaseConfig::sections(const std::string& prefix) const {
@@ -202,7 +202,7 @@ void CaseConfig::finish() const {
     if (!taken_.count(k))
       throw Error(where() + ": unknown key '" + k + "'" + (overridden_.count(k) ? " (from --set)" : ""));
   for (const auto& [k, v] : bare_)
-    if (!bare_taken_.count(k)) throw Error("--set " + k + "=" + v + ": unknown key");
+    if (!bare_taken_.count(k)) throw Error("--set " + shown(k) + "=" + shown(v) + ": unknown key");
 }
 
 }  // namespace dfcont::io

@@ -103,7 +103,7 @@ class AffineReader {
     while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\t')) ++i_;
   }
   [[noreturn]] void fail(const std::string& why) const {
-    throw Error(where_ + " = '" + s_ + "' " + why);
+    throw Error(where_ + " = '" + io::shown(s_) + "' " + why);
   }
 
   const std::string& s_;
@@ -116,7 +116,7 @@ model::AffineVector read_vector(const std::string& text, std::size_t n, const st
                                 const std::string& where) {
   const auto items = split(text, ',');
   if (items.size() != n)
-    throw Error(where + " = '" + text + "' has " + std::to_string(items.size()) + " entries, " +
+    throw Error(where + " = '" + io::shown(text) + "' has " + std::to_string(items.size()) + " entries, " +
                 std::to_string(n) + " expected");
   model::AffineVector v;
   for (std::size_t j = 0; j < n; ++j)
