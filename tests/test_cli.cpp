@@ -202,6 +202,30 @@ TEST(Cli, ShootWritesTheExactBranchAndRejectsBadOptions) {
   fs::remove_all(out);
 }
 
+TEST(Cli, HarmonicsOptionWritesHarmonicColumnsAndRejectsBadValues) {
+  // --harmonics 3 on the forced Duffing: harmonic amplitudes per DOF, Hill stability, H in the
+  // plot; bad values exit 2 naming the key.
+  const fs::path out = fs::temp_directory_path() / ("dfcont_cli_hb_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string c = std::string(DFCONT_SOURCE_DIR) + "/cases/duffing_hardening.ini";
+  ASSERT_EQ(run("forced " + c + " --quiet --harmonics 3 --out " + out.string()), 0);
+  const auto t = dfcont::io::read_table((out / "branch.csv").string(), {"label"});
+  for (const char* k : {"bias_x", "h2_x", "h3_x", "peak_x"}) EXPECT_GT(t.column(k).size(), 100u) << k;
+  std::ifstream sv(out / "response.svg");
+  std::stringstream svg;
+  svg << sv.rdbuf();
+  EXPECT_NE(svg.str().find("H = 3"), std::string::npos);
+  std::string err;
+  EXPECT_EQ(run("forced " + c + " --harmonics -1 --out " + out.string(), &err), 2);
+  EXPECT_NE(err.find("forced.harmonics"), std::string::npos) << err;
+  EXPECT_EQ(run("forced " + c + " --harmonics 3 --samples 4 --out " + out.string(), &err), 2);
+  EXPECT_NE(err.find("forced.samples"), std::string::npos) << err;
+  const std::string w = std::string(DFCONT_SOURCE_DIR) + "/cases/wheelset_deadband.ini";
+  EXPECT_EQ(run("hunting " + w + " --harmonics 3 --ipopt --out " + out.string(), &err), 2);
+  EXPECT_NE(err.find("--harmonics"), std::string::npos) << err;
+  fs::remove_all(out);
+}
+
 TEST(Cli, RandomWritesSummaryAndPsd) {
   // Seed 3-76 value 10.6936641 for sigma^2 is asserted in test_random; here the files and keys.
   const fs::path out = fs::temp_directory_path() / ("dfcont_random_cli_" + std::to_string(::getpid()));

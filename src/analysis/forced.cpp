@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <memory>
 
 #include "dfcont/error.hpp"
 #include "dfcont/models/builtin_models.hpp"
@@ -30,6 +31,7 @@ ForcedOptions ForcedOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   o.output_dof = cfg.integer(s + "output_dof", 0);
   o.shape = cfg.list(s + "shape", std::vector<double>(static_cast<std::size_t>(m.ni()), 1.0));
   o.steps = read_steps(cfg, "forced", o.steps);
+  o.harmonics = read_harmonics(cfg, "forced");
   auto need = [&](bool ok, const std::string& key, double v, const char* what) { cfg.require(ok, "forced." + key, v, what); };
   need(o.w_min > 0, "w_min", o.w_min, "must be > 0");
   need(o.w_max > o.w_min, "w_max", o.w_max, "must exceed w_min");
@@ -50,14 +52,55 @@ model::VectorXcd shape_of(const ForcedOptions& o) {
   return s;
 }
 
-core::BranchRecord forced_record(const model::Model& m, const ForcedResponse& fr, const ForcedOptions& o) {
+core::BranchRecord forced_record(const model::Model& m, const core::Problem& p, const ForcedOptions& o) {
   const bool freq = o.sweep == Sweep::frequency;
-  core::BranchRecord r = core::make_record(fr, "forced", m.name(), m.units(), "branch", "response", o.steps.tol);
-  r.stability = "slow flow";
-  r.plot = {"Forced response: " + m.name(), freq ? "omega" : "input_amplitude", "amplitude", {}, false, false,
+  core::BranchRecord r = core::make_record(p, "forced", m.name(), m.units(), "branch", "response", o.steps.tol);
+  const std::string method = o.harmonics ? " (harmonic balance, H = " + std::to_string(o.harmonics->harmonics) + ")" : "";
+  r.stability = o.harmonics ? "hill" : "slow flow";
+  r.plot = {"Forced response: " + m.name() + method, freq ? "omega" : "input_amplitude", "amplitude", {}, false, false,
             freq ? "forcing frequency (rad/s)" : "input amplitude",
-            "response amplitude of " + m.dofs()[static_cast<std::size_t>(o.output_dof)], {}};
+            (o.harmonics ? "first-harmonic amplitude of " : "response amplitude of ") +
+                m.dofs()[static_cast<std::size_t>(o.output_dof)],
+            {}};
   return r;
+}
+
+// One branch's problem (the DF quasi-linear one or harmonic balance), its stability and start.
+struct ForcedSetup {
+  std::unique_ptr<ForcedResponse> df;  // also gives the linear start for harmonic balance
+  std::unique_ptr<problems::HarmonicBalance> hb;
+  std::unique_ptr<core::Stability> stability;
+  VectorXd x0;
+  int ifree = 0;
+  core::Problem& problem() const { return hb ? static_cast<core::Problem&>(*hb) : *df; }
+};
+
+ForcedSetup forced_setup(const model::Model& m, const ForcedOptions& o, double f) {
+  const bool freq = o.sweep == Sweep::frequency;
+  ForcedSetup s;
+  s.df = std::make_unique<ForcedResponse>(m, shape_of(o), o.sweep, f);
+  s.df->set_output(o.output_dof);
+  const double start = freq ? o.w_min : 1e-3 * o.AR_max;
+  const double w0 = freq ? start : f, AR0 = freq ? f : start;
+  const model::VectorXcd X0 = s.df->linear_response(w0, AR0);
+  // Scales from the far end of an amplitude sweep: the response grows with A_R by orders of
+  // magnitude, and steps are measured in these scaled unknowns.
+  const model::VectorXcd Xref = freq ? X0 : s.df->linear_response(f, o.AR_max);
+  const double ref = freq ? start : o.AR_max;
+  if (o.harmonics) {
+    s.hb = std::make_unique<problems::HarmonicBalance>(m, shape_of(o), o.sweep, f, *o.harmonics);
+    s.hb->set_output(o.output_dof);
+    s.x0 = s.hb->lift(X0, w0, start);
+    s.hb->set_reference(s.hb->lift(Xref, freq ? w0 : f, ref));
+    s.stability = std::make_unique<problems::HillStability>(*s.hb);
+    s.ifree = s.hb->ifree();
+  } else {
+    s.x0 = s.df->pack(X0, start);
+    s.df->set_reference(s.df->pack(Xref, ref));
+    s.stability = std::make_unique<problems::SlowFlow>(*s.df);
+    s.ifree = s.df->ifree();
+  }
+  return s;
 }
 
 // Where the response goes at a fold of a frequency sweep: the stable solution at the same
@@ -119,26 +162,19 @@ core::BranchRecord trace_forced(const model::Model& m, const ForcedOptions& o) {
   std::vector<double> fixed = freq ? o.amplitudes : std::vector<double>{o.frequency};
   core::BranchRecord r;
   for (double f : fixed) {
-    ForcedResponse fr(m, shape_of(o), o.sweep, f);
-    fr.set_output(o.output_dof);
-    if (r.columns.empty()) r = forced_record(m, fr, o);
-    const double start = freq ? o.w_min : 1e-3 * o.AR_max;
-    const double w0 = freq ? start : f, AR0 = freq ? f : start;
-    const VectorXd x0 = fr.pack(fr.linear_response(w0, AR0), start);
-    // Scales from the far end of an amplitude sweep: the response grows with A_R by orders of
-    // magnitude, and steps are measured in these scaled unknowns.
-    fr.set_reference(freq ? x0 : fr.pack(fr.linear_response(f, o.AR_max), o.AR_max));
-    VectorXd dir = VectorXd::Zero(fr.dim());
-    dir(fr.ifree()) = 1.0;
-    const problems::SlowFlow st(fr);
+    const ForcedSetup su = forced_setup(m, o, f);
+    const core::Problem& pr = su.problem();
+    if (r.columns.empty()) r = forced_record(m, pr, o);
+    VectorXd dir = VectorXd::Zero(pr.dim());
+    dir(su.ifree) = 1.0;
     core::Options co = o.steps;
-    co.stability = &st;
+    co.stability = su.stability.get();
     const std::string swept = freq ? "frequency" : "input amplitude";
-    co.monitors = {core::fold_monitor(fr.ifree(), swept), core::stability_monitor(),
-                   core::bound_monitor(fr.ifree(), freq ? o.w_min : 0.0, freq ? o.w_max : o.AR_max, swept)};
-    const core::Branch b = core::trace(fr, x0, dir, co, fr.ifree());
+    co.monitors = {core::fold_monitor(su.ifree, swept), core::stability_monitor(),
+                   core::bound_monitor(su.ifree, freq ? o.w_min : 0.0, freq ? o.w_max : o.AR_max, swept)};
+    const core::Branch b = core::trace(pr, su.x0, dir, co, su.ifree);
     const std::size_t first = r.specials.size();
-    const int id = core::append_branch(r, fr, b, (freq ? "input_amplitude = " : "omega = ") + fmt(f));
+    const int id = core::append_branch(r, pr, b, (freq ? "input_amplitude = " : "omega = ") + fmt(f));
     r.branches.back().values = {{freq ? "input_amplitude" : "omega", f}};
     if (!o.quiet)
       std::cerr << "forced: branch " << id << " (" << (freq ? "A_R = " : "w = ") << f << "): " << b.points.size()
@@ -165,17 +201,16 @@ core::BranchRecord fold_curve(const model::Model& m, const ForcedOptions& o) {
   if (!start) throw Error("forced --two-parameter: the frequency sweep at A_R = " + fmt(o.amplitudes.front()) +
                           " has no fold to start the fold curve from");
   const core::Row& row = sweep.rows[start->row];
-  ForcedResponse fr(m, shape_of(o), Sweep::frequency, sweep.value(start->row, "input_amplitude"));
-  fr.set_output(o.output_dof);
-  fr.set_reference(row.x);
-  core::FoldProblem fp(fr, fr.ifree(), "input_amplitude");
+  ForcedSetup su = forced_setup(m, fo, sweep.value(start->row, "input_amplitude"));
+  if (su.hb) su.hb->set_reference(row.x); else su.df->set_reference(row.x);
+  core::FoldProblem fp(su.problem(), su.ifree, "input_amplitude");
   const VectorXd x0 = fp.start(row.x);
   fp.set_reference(x0);
   core::Options co = o.steps;
   co.tol = std::max(o.steps.tol, 1e-9);  // the determinant row comes from differences
   const double AR_hi = o.AR_max > 0 ? o.AR_max : 10.0 * o.amplitudes.front();
   co.monitors = {core::fold_monitor(fp.index_second(), "input amplitude"),
-                 core::bound_monitor(fr.ifree(), o.w_min, o.w_max, "frequency"),
+                 core::bound_monitor(su.ifree, o.w_min, o.w_max, "frequency"),
                  core::bound_monitor(fp.index_second(), 0.0, AR_hi, "input amplitude")};
   core::BranchRecord r = core::make_record(fp, "forced_fold_curve", m.name(), m.units(), "folds", "folds", co.tol);
   r.plot = {"Jump region: " + m.name(), "omega", "input_amplitude", {}, false, false, "forcing frequency (rad/s)",

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <memory>
 #include <numbers>
 
 #include "dfcont/error.hpp"
@@ -28,6 +29,7 @@ HuntingOptions HuntingOptions::read(io::CaseConfig& cfg, const std::string& s) {
   o.ref_dof = cfg.integer(s + ".ref_dof", o.ref_dof);
   o.steps = read_steps(cfg, s, o.steps);
   o.xi = cfg.num(s + ".xi", o.xi);
+  o.harmonics = read_harmonics(cfg, s);
   auto need = [&](bool ok, const std::string& key, double v, const char* what) { cfg.require(ok, s + "." + key, v, what); };
   need(o.p_min > 0, "p_min", o.p_min, "must be > 0");
   need(o.p_max > o.p_min, "p_max", o.p_max, "must exceed p_min");
@@ -78,12 +80,94 @@ void set_nonlinear_critical(core::BranchRecord& r, const model::Model& m, const 
   r.set("nonlinear_critical_speed", lo, unit, lo ? "" : "no limit cycle found");
 }
 
-core::Options core_options(const HuntingOptions& o, const LimitCycle& lc, const core::Stability& st, const std::string& par) {
+// Folds and stability changes located, parameter and amplitude bounded (unknowns ip and iA).
+core::Options core_options(const HuntingOptions& o, int ip, int iA, const core::Stability& st, const std::string& par) {
   core::Options co = o.steps;
   co.stability = &st;
-  co.monitors = {core::fold_monitor(lc.ip(), par), core::stability_monitor(),
-                 core::bound_monitor(lc.ip(), o.p_min, o.p_max, par), core::bound_monitor(lc.iA(), o.A_min, o.A_max, "amplitude")};
+  co.monitors = {core::fold_monitor(ip, par), core::stability_monitor(), core::bound_monitor(ip, o.p_min, o.p_max, par),
+                 core::bound_monitor(iA, o.A_min, o.A_max, "amplitude")};
   return co;
+}
+
+void progress(const HuntingOptions& o, int id, const std::string& from, const core::Branch& b) {
+  if (!o.quiet)
+    std::cerr << "hunting: branch " << id << " (" << from << "): " << b.points.size() << " points, " << b.specials.size()
+              << " special points; ends: " << (b.start_stop_reason.empty() ? "" : b.start_stop_reason + " | ")
+              << b.stop_reason << "\n";
+}
+
+// The DF point raised to H harmonics one harmonic at a time (Newton at the DF amplitude each
+// time): Newton straight from the DF point fails for H >~ 9 on friction models.
+core::Correction harmonic_start(const problems::HarmonicBalance& hb, const VectorXd& df_point, const HuntingOptions& o) {
+  problems::HarmonicSetup s = hb.setup();
+  s.harmonics = 1;
+  auto low = std::make_unique<problems::HarmonicBalance>(hb.model(), hb.ref(), s);
+  core::Correction c;
+  c.x = low->resize(df_point, hb);
+  for (int h = 1; h <= hb.basis().harmonics(); ++h) {
+    s.harmonics = h;
+    auto next = std::make_unique<problems::HarmonicBalance>(hb.model(), hb.ref(), s);
+    const VectorXd guess = next->resize(c.x, *low);
+    next->set_reference(guess);
+    c = core::correct(*next, guess, next->iA(), o.steps);
+    if (!c.ok) {
+      c.why = "Newton failed at H = " + std::to_string(h) + (c.why.empty() ? "" : ": " + c.why);
+      return c;
+    }
+    low = std::move(next);
+  }
+  return c;
+}
+
+// Harmonic balance from the start point of every DF branch.
+core::BranchRecord harmonic_hunting(const model::Model& m, const HuntingOptions& o) {
+  HuntingOptions dfo = o;
+  dfo.harmonics.reset();
+  dfo.quiet = true;
+  const core::BranchRecord df = trace_hunting(m, dfo);
+  const LimitCycle lc(m, o.ref_dof);
+  problems::HarmonicBalance hb(m, o.ref_dof, *o.harmonics);
+  const int H = hb.basis().harmonics(), N = hb.basis().samples();
+  core::BranchRecord r = core::make_record(hb, "hunting", m.name(), m.units(), "branch", "locus", o.steps.tol);
+  r.stability = "hill";
+  const std::string ref = m.dofs()[static_cast<std::size_t>(o.ref_dof)];
+  r.plot = {"Hunting locus: " + m.name() + " (harmonic balance, H = " + std::to_string(H) + ")", m.parameter(), "amplitude",
+            {}, false, false, "", "first-harmonic amplitude of " + ref, {"linear_critical_speed"}};
+  for (const char* k : {"linear_critical_speed", "linear_frequency"})
+    if (const core::Scalar* v = df.result(k)) r.set(v->name, v->value, v->unit, v->note);
+  if (const core::Scalar* v = df.result("nonlinear_critical_speed"))
+    r.set("df_critical_speed", v->value, v->unit, "lowest parameter of the DF locus");
+  r.set("harmonics", H, "", "bias and harmonics 1..H per DOF");
+  r.set("samples", N, "", "AFT samples per period");
+  core::add_overlay(r, df, m.parameter(), "amplitude", "DF");
+  r.series_label = "HB";
+  const problems::HillStability st(hb);
+  const core::Options co = core_options(o, hb.ip(), hb.iA(), st, m.parameter());
+  for (const core::BranchInfo& bi : df.branches) {
+    const std::string from = "from the DF point of branch " + std::to_string(bi.id);
+    if (bi.rows == 0) {
+      core::Branch none;
+      none.stop_reason = "the DF branch has no point to start from: " + bi.stop_reason;
+      core::append_branch(r, hb, none, from);
+      continue;
+    }
+    const core::Row& row = df.rows[bi.start_row];
+    const core::Correction c = harmonic_start(hb, hb.lift(lc.X(row.x), row.x(lc.iw()), row.x(lc.ip())), o);
+    if (!c.ok) {
+      core::Branch none;
+      none.stop_reason = "no harmonic-balance orbit at the DF start point: " + c.why;
+      core::append_branch(r, hb, none, from);
+      continue;
+    }
+    const VectorXd x0 = c.x;
+    hb.set_reference(x0);
+    VectorXd d = VectorXd::Zero(hb.dim());
+    d(hb.iA()) = 1.0;
+    const core::Branch b = core::trace_both_ways(hb, x0, d, co, hb.iA());
+    progress(o, core::append_branch(r, hb, b, from + " (A = " + fmt(row.x(lc.iA())) + ")"), from, b);
+  }
+  set_nonlinear_critical(r, m, hb.layout()[hb.ip()].unit);
+  return r;
 }
 
 }  // namespace
@@ -91,6 +175,7 @@ core::Options core_options(const HuntingOptions& o, const LimitCycle& lc, const 
 core::BranchRecord trace_hunting(const model::Model& m, const HuntingOptions& o) {
   if (o.ref_dof < 0 || o.ref_dof >= m.n())
     throw Error("hunting: ref_dof = " + std::to_string(o.ref_dof) + " is not a DOF of model '" + m.name() + "'");
+  if (o.harmonics) return harmonic_hunting(m, o);
   LimitCycle lc(m, o.ref_dof);
   core::BranchRecord r = hunting_record(m, lc, o);
   const core::Scalar& hopf = *r.result("linear_critical_speed");
@@ -103,7 +188,7 @@ core::BranchRecord trace_hunting(const model::Model& m, const HuntingOptions& o)
   double w_guess = 0.0;
   const model::VectorXcd X_guess = linear_mode(m, p_guess, &w_guess);
   const problems::Table41 st(lc, o.xi);
-  const core::Options co = core_options(o, lc, st, m.parameter());
+  const core::Options co = core_options(o, lc.ip(), lc.iA(), st, m.parameter());
   for (double A0 : starts) {
     // Start at a fixed amplitude (Newton from the linear mode, or the seed's eigenvalue method),
     // or at a fixed parameter with the linear mode as the guess (loci flat in amplitude, e.g. Rayleigh).
@@ -140,11 +225,7 @@ core::BranchRecord trace_hunting(const model::Model& m, const HuntingOptions& o)
     VectorXd d = VectorXd::Zero(lc.dim());
     d(at_p ? lc.ip() : lc.iA()) = 1.0;
     const core::Branch b = core::trace_both_ways(lc, es.x, d, co, at_p ? lc.ip() : lc.iA());
-    const int id = core::append_branch(r, lc, b, from);
-    if (!o.quiet)
-      std::cerr << "hunting: branch " << id << " (" << from << "): " << b.points.size() << " points, " << b.specials.size()
-                << " special points; ends: " << (b.start_stop_reason.empty() ? "" : b.start_stop_reason + " | ")
-                << b.stop_reason << "\n";
+    progress(o, core::append_branch(r, lc, b, from), from, b);
   }
   set_nonlinear_critical(r, m, lc.layout()[lc.ip()].unit);
   return r;

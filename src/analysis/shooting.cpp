@@ -155,15 +155,6 @@ void classify(core::BranchRecord& r) {
   }
 }
 
-void overlay_df(core::BranchRecord& r, const core::BranchRecord& df, const std::string& x, const std::string& y) {
-  core::Overlay ov{"DF", {}};
-  const int kx = df.column(x), ky = df.column(y);
-  for (const core::Row* row : df.points())
-    ov.points.push_back({row->branch, row->values[static_cast<std::size_t>(kx)], row->values[static_cast<std::size_t>(ky)],
-                         row->spectrum.stable()});
-  r.overlays.push_back(ov);
-}
-
 void progress(bool quiet, const std::string& what) {
   if (!quiet) std::cerr << "shoot: " << what << "\n";
 }
@@ -238,7 +229,7 @@ core::BranchRecord shoot_hunting(const model::Model& m, const HuntingOptions& ho
   r.set("segments", o.segments, "", std::string("monodromy: ") + simulation::derivatives_name(o.derivatives));
   r.plot = {"Exact periodic orbits (shooting) and the DF hunting locus", m.parameter(), "h1_" + ref, {}, false, false,
             "", "first-harmonic amplitude of " + ref, {"exact_critical_speed"}};
-  overlay_df(r, df, m.parameter(), "amp_" + ref);
+  core::add_overlay(r, df, m.parameter(), "amp_" + ref, "DF");
   r.series_label = "exact";
   return r;
 }
@@ -303,11 +294,7 @@ core::BranchRecord shoot_forced(const model::Model& m, const ForcedOptions& fo, 
   r.plot = {"Exact periodic orbits (shooting) and the DF forced response", x, out, {}, false, false, "",
             "first-harmonic amplitude of " + m.dofs()[static_cast<std::size_t>(fo.output_dof)], {}};
   // DF "amplitude" is the first-harmonic amplitude of the output DOF.
-  core::Overlay ov{"DF", {}};
-  for (const core::Row* row : df.points())
-    ov.points.push_back({row->branch, row->values[static_cast<std::size_t>(df.column(x))],
-                         row->values[static_cast<std::size_t>(df.column("amplitude"))], row->spectrum.stable()});
-  r.overlays.push_back(ov);
+  core::add_overlay(r, df, x, "amplitude", "DF");
   r.series_label = "exact";
   return r;
 }

@@ -18,4 +18,17 @@ core::Options read_steps(io::CaseConfig& cfg, const std::string& section, core::
   return o;
 }
 
+std::optional<problems::HarmonicSetup> read_harmonics(io::CaseConfig& cfg, const std::string& section) {
+  const std::string s = section + ".";
+  const int H = cfg.integer(s + "harmonics", 0), N = cfg.integer(s + "samples", 0);
+  cfg.require(H >= 0 && H <= 200, s + "harmonics", H, "must be in [0, 200] (0: describing functions)");
+  cfg.require(N == 0 || (H > 0 && N >= 2 * H + 1 && N <= 65536), s + "samples", N,
+              "must be 0 (default) or in [2 harmonics + 1, 65536], with harmonics > 0");
+  if (H == 0) return std::nullopt;
+  problems::HarmonicSetup h;
+  h.harmonics = H;
+  h.samples = N;
+  return h;
+}
+
 }  // namespace dfcont::analysis

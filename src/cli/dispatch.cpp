@@ -62,6 +62,18 @@ std::optional<CaseArgs> parse_case_args(const std::string& command, const std::v
   return a;
 }
 
+void add_harmonic_options(boost::program_options::options_description& own) {
+  namespace po = boost::program_options;
+  own.add_options()("harmonics", po::value<int>(),
+                    "H: harmonic balance with a bias and H harmonics per DOF, Hill stability (0: the DF)")(
+      "samples", po::value<int>(), "N: AFT samples per period (default: aliasing-free for polynomial laws, else 512)");
+}
+
+void harmonic_sets(CaseArgs& a, const std::string& section) {
+  for (const char* k : {"harmonics", "samples"})
+    if (a.vm.count(k)) a.sets.push_back(section + "." + k + "=" + std::to_string(a.vm[k].as<int>()));
+}
+
 io::Json provenance(const CaseArgs& a, const model::Model& m) {
   io::Json sets = io::Json::array(), files = io::Json::array();
   for (const auto& s : a.sets) sets.push(s);

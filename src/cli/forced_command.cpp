@@ -16,11 +16,13 @@ int run_forced(const std::vector<std::string>& args) {
   std::string sweep;
   opts.add_options()("sweep", po::value(&sweep), "frequency | amplitude (overrides forced.sweep)")(
       "two-parameter", "trace the fold curve in (frequency, input amplitude) and its cusp");
-  const auto a = parse_case_args("forced", args, opts,
+  add_harmonic_options(opts);
+  auto a = parse_case_args("forced", args, opts,
                                  "Writes DIR/branch.csv, DIR/summary.json and DIR/response.svg;\n"
                                  "with --two-parameter DIR/folds.csv, DIR/summary.json and DIR/folds.svg.\n"
                                  "Example: dfcont forced cases/duffing_hardening.ini --set amplitude=0.2,0.5\n");
   if (!a) return 0;
+  harmonic_sets(*a, "forced");
   std::vector<std::string> sets = a->sets;
   if (!sweep.empty()) sets.push_back("forced.sweep=" + sweep);
   analysis::ForcedCase fc = analysis::load_forced_case(a->case_path, sets);

@@ -49,17 +49,21 @@ int run_hunting(const std::vector<std::string>& args) {
       "two-parameter", po::value(&second),
       "NAME: continue the nonlinear critical speed (lowest fold) in the model parameter NAME")(
       "range", po::value(&range), "LO,HI of the --two-parameter parameter (default 0 to twice its case value)");
-  const auto a = parse_case_args("hunting", args, opts,
+  add_harmonic_options(opts);
+  auto a = parse_case_args("hunting", args, opts,
                                  "Writes DIR/branch.csv, DIR/summary.json and DIR/locus.svg;\n"
                                  "with --two-parameter NAME DIR/folds.csv, DIR/summary.json and DIR/folds.svg.\n"
                                  "Example: dfcont hunting cases/wheelset_deadband.ini --two-parameter F0y --range 0,2000\n");
   if (!a) return 0;
+  harmonic_sets(*a, "hunting");
   analysis::HuntingCase hc = analysis::load_hunting_case(a->case_path, a->sets);
   const model::Model& m = hc.model;
   analysis::HuntingOptions& o = hc.options;
   o.quiet = a->quiet;
   if (method != "continuation" && method != "eigen")
     throw Error("--method '" + method + "' must be continuation or eigen");
+  if (o.harmonics && (method == "eigen" || !second.empty() || a->vm.count("ipopt")))
+    throw Error("--harmonics traces the locus by continuation; --method eigen, --two-parameter and --ipopt use the DF");
   if (!second.empty()) return two_parameter(hc, *a, second, range);
   const core::BranchRecord r = method == "eigen" ? analysis::eigen_hunting(m, o, steps) : analysis::trace_hunting(m, o);
   io::Json extra = io::Json::object().set("provenance", provenance(*a, m));

@@ -120,4 +120,11 @@ int append_branch(BranchRecord& r, const Problem& p, const Branch& b, std::strin
   return id;
 }
 
+void add_overlay(BranchRecord& r, const BranchRecord& other, const std::string& x, const std::string& y, std::string label) {
+  Overlay ov{std::move(label), {}};
+  const auto kx = static_cast<std::size_t>(other.column(x)), ky = static_cast<std::size_t>(other.column(y));
+  for (const Row* row : other.points()) ov.points.push_back({row->branch, row->values[kx], row->values[ky], row->spectrum.stable()});
+  r.overlays.push_back(std::move(ov));
+}
+
 }  // namespace dfcont::core

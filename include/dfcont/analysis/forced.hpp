@@ -2,6 +2,7 @@
 // Forced-response branches: response amplitude versus forcing frequency (or input amplitude)
 // by continuation, folds located and classified as jumps, slow-flow stability at every point,
 // and the fold curve in (frequency, input amplitude) with its cusp. No I/O here.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -9,6 +10,7 @@
 #include "dfcont/io/case_file.hpp"
 #include "dfcont/model/model.hpp"
 #include "dfcont/problems/forced_response.hpp"
+#include "dfcont/problems/harmonic_balance.hpp"
 
 namespace dfcont::analysis {
 
@@ -21,6 +23,9 @@ struct ForcedOptions {
   int output_dof = 0;                 // the DOF whose amplitude is reported and plotted
   std::vector<double> shape;          // weight of each input (default: all 1)
   core::Options steps = core::Options::steps(0.02, 0.1, 1e-12, 2000);  // h0, hmin, hmax, tol, max_points
+  // Set: harmonic balance with a bias and H harmonics, Hill stability (else the first-harmonic DF
+  // problem with the slow flow).
+  std::optional<problems::HarmonicSetup> harmonics;
   bool quiet = false;
   static ForcedOptions read(io::CaseConfig& cfg, const model::Model& m);
 };
@@ -29,6 +34,7 @@ struct ForcedOptions {
 // amplitude (output DOF), amp_/phase_deg_ per DOF; slow-flow spectrum per row; folds of a
 // frequency sweep classified jump_up / jump_down (with jumps_to_amplitude) where a stable
 // solution lies at the same frequency, plain folds otherwise. One branch per fixed value.
+// With `harmonics`, the same from harmonic balance: columns gain bias_, h2_.. and peak_ per DOF.
 // Results: peak_frequency, peak_amplitude, peak_input_amplitude; per branch hysteresis_from/to.
 core::BranchRecord trace_forced(const model::Model& m, const ForcedOptions& o);
 

@@ -2,12 +2,14 @@
 // Hunting loci: limit-cycle branches of the DF system versus the model parameter
 // (speed), from the linear Hopf point or from chosen amplitudes, with folds and
 // the seed's Table 4-1 stability at every point. No I/O here.
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "dfcont/core/branch_record.hpp"
 #include "dfcont/io/case_file.hpp"
 #include "dfcont/model/model.hpp"
+#include "dfcont/problems/harmonic_balance.hpp"
 #include "dfcont/problems/limit_cycle.hpp"
 
 namespace dfcont::analysis {
@@ -22,6 +24,8 @@ struct HuntingOptions {
   // h0, hmin, hmax, tol (scaled residual), max_points
   core::Options steps = core::Options::steps(0.05, 0.25, 1e-12, 400);
   double xi = 1e-4;  // Table 4-1 perturbation
+  // Set: harmonic balance with a bias and H harmonics and Hill stability, started from the DF locus.
+  std::optional<problems::HarmonicSetup> harmonics;
   bool quiet = false;
   static HuntingOptions read(io::CaseConfig& cfg, const std::string& section);
 };
@@ -30,6 +34,8 @@ struct HuntingOptions {
 // amp_/phase_deg_ per DOF; Table 4-1 spectrum per row; folds and stability changes as labelled
 // rows; one branch per start amplitude, traced both ways. Results: linear_critical_speed,
 // linear_frequency (Hz), nonlinear_critical_speed (lowest parameter of any limit cycle found).
+// With `harmonics`: harmonic balance from each DF branch's start point, the DF locus drawn in grey;
+// columns gain bias_, h2_.. and peak_ per DOF; result df_critical_speed (the DF locus's lowest).
 core::BranchRecord trace_hunting(const model::Model& m, const HuntingOptions& o);
 
 // The seed's eigenvalue/eigenvector method (section 4.3) stepped over `steps` amplitudes from

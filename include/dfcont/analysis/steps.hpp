@@ -1,9 +1,11 @@
 #pragma once
 // The continuation step keys every analysis section shares: h0, hmin, hmax, tol, max_points.
+#include <optional>
 #include <string>
 
 #include "dfcont/core/continuation.hpp"
 #include "dfcont/io/case_file.hpp"
+#include "dfcont/problems/harmonic_balance.hpp"
 
 namespace dfcont::analysis {
 
@@ -11,5 +13,10 @@ namespace dfcont::analysis {
 // refuse (h0 <= 0, hmin > h0 > hmax, tol outside (0, 1e-3), max_points outside [2, 1e6]) is an
 // error naming the file, key and value.
 core::Options read_steps(io::CaseConfig& cfg, const std::string& section, core::Options defaults);
+
+// SECTION.harmonics (0, the default: the first-harmonic describing-function problem; H >= 1:
+// harmonic balance with H harmonics and a bias) and SECTION.samples (AFT samples N; 0: the default
+// for the model's laws). Empty when harmonics = 0.
+std::optional<problems::HarmonicSetup> read_harmonics(io::CaseConfig& cfg, const std::string& section);
 
 }  // namespace dfcont::analysis

@@ -37,6 +37,11 @@ struct CaseArgs {
 std::optional<CaseArgs> parse_case_args(const std::string& command, const std::vector<std::string>& args,
                                         boost::program_options::options_description& own, const std::string& help_tail);
 
+// --harmonics H and --samples N (harmonic balance instead of the first-harmonic DF); after
+// parsing, harmonic_sets() turns them into SECTION.harmonics / SECTION.samples overrides.
+void add_harmonic_options(boost::program_options::options_description& own);
+void harmonic_sets(CaseArgs& a, const std::string& section);
+
 // What produced a result, for summary.json: the case file, its overrides, the resolved data files.
 io::Json provenance(const CaseArgs& a, const model::Model& m);
 

@@ -98,6 +98,9 @@ BranchRecord make_record(const Problem& p, std::string analysis, std::string mod
 // Appends a traced branch: each point's row from the problem's record(), located special points
 // as labelled rows in order along the branch. Returns the new branch id.
 int append_branch(BranchRecord& r, const Problem& p, const Branch& b, std::string description);
+// Draws another record's regular points (its columns x and y) beside r's own, in grey, with
+// their stability; `label` prefixes the legend ("DF": "DF stable", "DF unstable").
+void add_overlay(BranchRecord& r, const BranchRecord& other, const std::string& x, const std::string& y, std::string label);
 // Columns of a record from its problem (call once, before append_branch).
 void set_columns(BranchRecord& r, const Problem& p);
 

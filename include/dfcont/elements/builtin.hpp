@@ -17,6 +17,7 @@ class PiecewiseLinear : public Element {
   double force(double z, double zdot, const double* s) const override;
   std::vector<double> kinks() const override;
   double linear_gain() const override { return delta_ > 0.0 ? K1_ : K2_; }
+  int polynomial_degree() const override { return delta_ == 0.0 || K1_ == K2_ ? 1 : -1; }
   bool closed_form() const override { return true; }
   cplx sidf(double A, double w) const override;
   cplx sidf_dA(double A, double w) const override;
@@ -85,6 +86,7 @@ class Cubic : public Element {
  public:
   Cubic(std::string name, double beta) : Element(std::move(name)), beta_(beta) {}
   std::string kind() const override { return "cubic"; }
+  int polynomial_degree() const override { return 3; }
   double force(double z, double zdot, const double* s) const override;
   double linear_gain() const override { return 0.0; }
   bool closed_form() const override { return true; }

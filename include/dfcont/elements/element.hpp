@@ -67,6 +67,9 @@ class Element {
   // Gain on z of the small-amplitude linear part (clearances open, sliders stuck,
   // Coulomb friction removed): the element's contribution to the linear model.
   virtual double linear_gain() const = 0;
+  // Degree of the law when it is a polynomial in z (AFT is then free of aliasing for enough
+  // samples); -1 when it is not (kinks, friction, tables).
+  virtual int polynomial_degree() const { return -1; }
 
   // ---- describing functions; defaults are the numeric path
   virtual bool closed_form() const { return false; }

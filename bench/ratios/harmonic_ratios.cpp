@@ -1,0 +1,113 @@
+// One run: harmonic balance costs and convergence in H.
+// 1. Forced Duffing (m = 1, c = 0.1, k = 1, beta = 0.1, F = 0.5) at H = 7: the branch with both
+//    folds, CPU per point and per Newton step against the floor (one dense LU of the extended
+//    system), without and with Hill stability at every point.
+// 2. AFT transforms: precomputed real DFT matrices against Eigen's FFT module, per element call.
+// 3. Wheelset (Table 2-1) hunting loci per H: the nonlinear critical speed against the exact
+//    periodic orbits' fold (validation/REPORT.md), and the CPU per locus.
+#include <cstdio>
+#include <ctime>
+#include <unsupported/Eigen/FFT>
+
+#include "dfcont/analysis/forced.hpp"
+#include "dfcont/analysis/hunting.hpp"
+#include "dfcont/problems/harmonic_balance.hpp"
+
+using namespace dfcont;
+
+namespace {
+
+template <class F>
+double cpu_ms(int repeats, F&& f) {
+  double best = 1e300;
+  for (int i = 0; i < repeats; ++i) {
+    const std::clock_t t0 = std::clock();
+    f();
+    best = std::min(best, 1e3 * double(std::clock() - t0) / CLOCKS_PER_SEC);
+  }
+  return best;
+}
+
+std::string path(const char* c) { return std::string(DFCONT_SOURCE_DIR) + "/cases/" + c; }
+
+void duffing(bool hill) {
+  analysis::ForcedCase fc = analysis::load_forced_case(path("duffing_hardening.ini"));
+  model::VectorXcd shape(1);
+  shape(0) = 1.0;
+  problems::HarmonicSetup s;
+  s.harmonics = 7;
+  problems::HarmonicBalance hb(fc.model, shape, problems::Sweep::frequency, 0.5, s);
+  const problems::HillStability st(hb);
+  problems::ForcedResponse fr(fc.model, shape, problems::Sweep::frequency, 0.5);
+  const core::VectorXd x0 = hb.lift(fr.linear_response(0.2, 0.5), 0.2, 0.2);
+  core::Options co = fc.options.steps;
+  co.monitors = {core::fold_monitor(hb.ifree(), "frequency"), core::bound_monitor(hb.ifree(), 0.2, 3.0, "frequency")};
+  if (hill) co.stability = &st, co.monitors.push_back(core::stability_monitor());
+  core::VectorXd dir = core::VectorXd::Zero(hb.dim());
+  dir(hb.ifree()) = 1.0;
+  core::Branch b;
+  const double ms = cpu_ms(5, [&] {
+    hb.set_reference(x0);
+    b = core::trace(hb, x0, dir, co, hb.ifree());
+  });
+  int folds = 0;
+  for (const auto& sp : b.specials) folds += sp.kind == core::SpecialKind::fold;
+  // Floor: one dense LU of the extended (m x m) system per Newton step.
+  core::MatrixXd A = core::MatrixXd::Random(hb.dim(), hb.dim());
+  double sink = 0.0;
+  const double lu = cpu_ms(3, [&] {
+                      for (int i = 0; i < 10000; ++i) sink += Eigen::PartialPivLU<core::MatrixXd>(A).determinant();
+                    }) / 10000.0;
+  core::MatrixXd J;
+  const double jac = cpu_ms(3, [&] { for (int i = 0; i < 2000; ++i) hb.jacobian(b.points[b.points.size() / 2].x, J); }) / 2000.0;
+  std::printf("Duffing H = 7, N = %d%s: %zu points, %d folds, %.1f ms CPU (target 30 ms), %.1f us/point, %d Newton steps "
+              "(%.1f us/step; Jacobian %.1f us; floor: LU of %d x %d %.2f us)%s\n",
+              hb.setup().samples, hill ? ", Hill stability" : "", b.points.size(), folds, ms, 1e3 * ms / b.points.size(),
+              b.newton_total, 1e3 * ms / b.newton_total, 1e3 * jac, hb.dim(), hb.dim(), 1e3 * lu, sink == 0.12345 ? "" : "");
+}
+
+void transforms() {
+  for (int N : {32, 512}) {
+    const int H = 7;
+    const numerics::FourierBasis b(H, N);
+    Eigen::FFT<double> fft;
+    std::vector<double> x(N);
+    std::vector<std::complex<double>> X;
+    Eigen::VectorXd f = Eigen::VectorXd::Random(N), c;
+    double sink = 0.0;
+    const int reps = 200000 / N;
+    const double dft = cpu_ms(3, [&] { for (int i = 0; i < reps; ++i) c.noalias() = b.analysis() * f, sink += c(1); }) / reps;
+    for (int i = 0; i < N; ++i) x[i] = f(i);
+    const double ffts = cpu_ms(3, [&] { for (int i = 0; i < reps; ++i) fft.fwd(X, x), sink += X[1].real(); }) / reps;
+    std::printf("AFT analysis, H = 7, N = %4d: DFT matrix %.2f us, Eigen FFT %.2f us (all N/2 harmonics)%s\n", N, 1e3 * dft,
+                1e3 * ffts, sink == 0.12345 ? "" : "");
+  }
+}
+
+void wheelset() {
+  const double exact = 129.133777;  // validation/REPORT.md: exact periodic orbits' fold (shooting)
+  analysis::HuntingCase hc = analysis::load_hunting_case(path("wheelset_deadband.ini"));
+  hc.options.quiet = true;
+  for (int H : {0, 1, 3, 5, 7, 9}) {
+    analysis::HuntingOptions o = hc.options;
+    if (H > 0) o.harmonics = problems::HarmonicSetup{H, 0, false};
+    core::BranchRecord r;
+    const double ms = cpu_ms(1, [&] { r = analysis::trace_hunting(hc.model, o); });
+    const auto& v = r.result("nonlinear_critical_speed")->value;
+    if (v)
+      std::printf("wheelset %s: critical speed %.4f ft/s (%+.2f %% from the exact %.4f), %zu points, %.0f ms CPU\n",
+                  H ? ("H = " + std::to_string(H) + ", N = 512").c_str() : "DF (H = 1, closed forms)", *v,
+                  100.0 * (*v - exact) / exact, exact, r.points().size(), ms);
+    else
+      std::printf("wheelset H = %d: no locus (%s)\n", H, r.branches.front().stop_reason.c_str());
+  }
+}
+
+}  // namespace
+
+int main() {
+  duffing(false);
+  duffing(true);
+  transforms();
+  wheelset();
+}

@@ -1,0 +1,246 @@
+// Harmonic balance: AFT against closed forms and quadrature, the analytic Jacobian against
+// differences, H = 1 against the DF problems, forced Duffing folds against shooting and NLvib's
+// published values, Hill's multipliers against Liouville's formula and the averaged equations.
+#include <cmath>
+#include <numbers>
+
+#include "dfcont/analysis/forced.hpp"
+#include "dfcont/analysis/hunting.hpp"
+#include "dfcont/elements/builtin.hpp"
+#include "dfcont/numerics/fourier.hpp"
+#include "dfcont/problems/harmonic_balance.hpp"
+#include "test_util.hpp"
+
+using namespace dfcont;
+using core::MatrixXd;
+using core::VectorXd;
+using problems::HarmonicBalance;
+using problems::HarmonicSetup;
+
+namespace {
+
+const double kPi = std::numbers::pi;
+
+std::string case_path(const char* name) { return std::string(DFCONT_SOURCE_DIR) + "/cases/" + name; }
+
+HarmonicSetup harmonics(int H, int N = 0, bool describing = false) {
+  HarmonicSetup s;
+  s.harmonics = H;
+  s.samples = N;
+  s.describing = describing;
+  return s;
+}
+
+// Largest difference between the analytic Jacobian and central differences, relative to |J|.
+double jacobian_error(const HarmonicBalance& hb, const VectorXd& x) {
+  MatrixXd J, Jn(hb.dim() - 1, hb.dim());
+  hb.jacobian(x, J);
+  VectorXd Fp, Fm;
+  for (int c = 0; c < hb.dim(); ++c) {
+    const double h = 1e-6 * std::max(std::fabs(x(c)), 1e-4 * hb.scale()(c));
+    VectorXd xp = x, xm = x;
+    xp(c) += h, xm(c) -= h;
+    hb.residual(xp, Fp), hb.residual(xm, Fm);
+    Jn.col(c) = (Fp - Fm) / (2.0 * h);
+  }
+  return (J - Jn).cwiseAbs().maxCoeff() / J.cwiseAbs().maxCoeff();
+}
+
+// Frequencies of the located folds of a forced record, ascending.
+std::vector<double> fold_frequencies(const core::BranchRecord& r) {
+  std::vector<double> w;
+  for (const auto& s : r.specials)
+    if (s.kind == core::SpecialKind::fold || s.kind == core::SpecialKind::jump_up || s.kind == core::SpecialKind::jump_down)
+      w.push_back(r.value(s.row, "omega"));
+  std::sort(w.begin(), w.end());
+  return w;
+}
+
+core::BranchRecord duffing_branch(std::optional<HarmonicSetup> h, std::vector<std::string> sets = {}) {
+  analysis::ForcedCase fc = analysis::load_forced_case(case_path("duffing_hardening.ini"), sets);
+  fc.options.quiet = true;
+  fc.options.harmonics = h;
+  return analysis::trace_forced(fc.model, fc.options);
+}
+
+}  // namespace
+
+TEST(Fourier, AliasingRuleForTheCubic) {
+  // df-reference.md section 9: x = sin t + 0.2 sin 3t through x^3 has b1 = 0.66, b3 = 0.056;
+  // N = 12 < (3 + 1) 3 + 1 aliases b3 to 0.058, N = 13 is exact.
+  for (int N : {12, 13}) {
+    const numerics::FourierBasis b(3, N);
+    VectorXd X = VectorXd::Zero(b.size());
+    X(numerics::FourierBasis::sin_index(1)) = 1.0;
+    X(numerics::FourierBasis::sin_index(3)) = 0.2;
+    const VectorXd x = b.synthesis() * X;
+    const VectorXd F = b.analysis() * x.array().cube().matrix();
+    EXPECT_NEAR(F(numerics::FourierBasis::sin_index(1)), 0.66, 1e-12);
+    EXPECT_NEAR(F(numerics::FourierBasis::sin_index(3)), N == 12 ? 0.058 : 0.056, 1e-12) << "N = " << N;
+  }
+  EXPECT_EQ(numerics::FourierBasis::aliasing_free(3, 3), 13);
+}
+
+TEST(HarmonicBalance, CoulombCoefficientsAreExactAndSmooth) {
+  // F0 sgn(zdot) for zdot = cos t + 0.4 cos 2t - 0.3 sin 3t: the evaluator integrates between the
+  // located crossings; reference by midpoint quadrature with 2^21 points (error ~1e-6 at a jump).
+  const numerics::FourierBasis b(3, 64);
+  const auto e = std::make_shared<elements::SpringCoulomb>("f", "coulomb", 0.0, 2.5);
+  const auto ev = problems::aft_forces(e, b);
+  VectorXd V = VectorXd::Zero(b.size());
+  V(1) = 1.0, V(3) = 0.4, V(6) = -0.3;
+  problems::HarmonicForce hf;
+  ev->evaluate(VectorXd::Zero(b.size()), V, 1.0, true, hf);
+  const int M = 1 << 21;
+  VectorXd ref = VectorXd::Zero(b.size());
+  for (int i = 0; i < M; ++i) {
+    const double t = 2.0 * kPi * (i + 0.5) / M;
+    const Eigen::RowVectorXd r = b.row(t);
+    const double f = 2.5 * (r.dot(V) > 0 ? 1.0 : -1.0);
+    ref(0) += f / M;
+    for (int c = 1; c < b.size(); ++c) ref(c) += 2.0 * f * r(c) / M;
+  }
+  EXPECT_LT((hf.F - ref).cwiseAbs().maxCoeff(), 1e-5);
+  // Pure sine: the describing function 4 F0 / pi (seed 3-9).
+  VectorXd S = VectorXd::Zero(b.size());
+  S(2) = 1.0;
+  ev->evaluate(VectorXd::Zero(b.size()), S, 1.0, true, hf);
+  EXPECT_NEAR(hf.F(2), 4.0 * 2.5 / kPi, 1e-13);
+  // dF/dV against differences of the evaluator itself.
+  ev->evaluate(VectorXd::Zero(b.size()), V, 1.0, true, hf);
+  problems::HarmonicForce p, m;
+  for (int c = 0; c < b.size(); ++c) {
+    VectorXd Vp = V, Vm = V;
+    Vp(c) += 1e-7, Vm(c) -= 1e-7;
+    ev->evaluate(VectorXd::Zero(b.size()), Vp, 1.0, false, p);
+    ev->evaluate(VectorXd::Zero(b.size()), Vm, 1.0, false, m);
+    EXPECT_LT(((p.F - m.F) / 2e-7 - hf.Fv.col(c)).cwiseAbs().maxCoeff(), 1e-6) << "column " << c;
+  }
+}
+
+TEST(HarmonicBalance, JacobianMatchesDifferences) {
+  // The chain rule through the transforms, on the wheelset (Coulomb, Jenkins slider, deadband
+  // flange) at a DF locus point raised to H = 3, and on the forced Duffing at H = 5.
+  analysis::HuntingCase hc = analysis::load_hunting_case(case_path("wheelset_deadband.ini"));
+  const problems::LimitCycle lc(hc.model, 0);
+  hc.options.quiet = true;
+  const core::BranchRecord df = analysis::trace_hunting(hc.model, hc.options);
+  const core::Row& row = df.rows[df.rows.size() / 2];
+  HarmonicBalance hb(hc.model, 0, harmonics(3));
+  VectorXd x = hb.lift(lc.X(row.x), row.x(lc.iw()), row.x(lc.ip()));
+  for (int j = 0; j < hc.model.n(); ++j) x(hb.iq(j, 3)) = 0.1 * x(hb.iq(j, 1)), x(hb.iq(j, 6)) = -0.05 * x(hb.iq(j, 1));
+  hb.set_reference(x);
+  EXPECT_LT(jacobian_error(hb, x), 1e-6);
+
+  analysis::ForcedCase fc = analysis::load_forced_case(case_path("duffing_hardening.ini"));
+  model::VectorXcd shape(1);
+  shape(0) = 1.0;
+  HarmonicBalance f(fc.model, shape, problems::Sweep::frequency, 0.5, harmonics(5));
+  VectorXd y = VectorXd::Zero(f.dim());
+  y(1) = 2.0, y(2) = -1.0, y(5) = 0.1, y(8) = 0.02, y(f.ifree()) = 1.3;
+  f.set_reference(y);
+  EXPECT_LT(jacobian_error(f, y), 1e-7);
+}
+
+TEST(HarmonicBalance, FirstHarmonicReproducesTheDescribingFunctionProblems) {
+  // H = 1 with the elements' describing functions is the DF problem with a bias unknown: at
+  // every DF locus point of the wheelset (Coulomb, Jenkins, deadband) Newton at the DF amplitude
+  // returns the DF speed and frequency to 1e-10, with zero bias.
+  analysis::HuntingCase hc = analysis::load_hunting_case(case_path("wheelset_deadband.ini"));
+  hc.options.quiet = true;
+  const core::BranchRecord df = analysis::trace_hunting(hc.model, hc.options);
+  const problems::LimitCycle lc(hc.model, 0);
+  HarmonicBalance hb(hc.model, 0, harmonics(1, 0, true));
+  HarmonicBalance aft(hc.model, 0, harmonics(1, 4096));
+  int checked = 0;
+  for (std::size_t i = 0; i < df.rows.size(); i += 7) {
+    const core::Row& row = df.rows[i];
+    const double p = row.x(lc.ip()), w = row.x(lc.iw());
+    for (HarmonicBalance* h : {&hb, &aft}) {
+      const VectorXd guess = h->lift(lc.X(row.x), w * (1 + 1e-3), p * (1 - 1e-3));
+      h->set_reference(guess);
+      const core::Correction c = core::correct(*h, guess, h->iA(), core::Options::steps(0.02, 0.1, 1e-12, 10));
+      ASSERT_TRUE(c.ok) << "row " << i << ": " << c.why;
+      // AFT of laws with kinks converges as N^-2 (df-reference.md section 9): 1e-6 at N = 4096.
+      const double tol = h == &hb ? 1e-10 : 1e-6;
+      EXPECT_NEAR(c.x(h->ip()) / p, 1.0, tol) << "row " << i;
+      EXPECT_NEAR(c.x(h->iw()) / w, 1.0, tol) << "row " << i;
+      if (h == &hb) EXPECT_LT(std::fabs(c.x(h->iq(0, 0))), 1e-12 * row.x(lc.iA()));
+    }
+    ++checked;
+  }
+  EXPECT_GT(checked, 5);
+  // Forced Duffing: the H = 1 folds are the DF folds (df-reference.md section 11 closed form),
+  // both with describing functions and with AFT (exact for the cubic at N >= 5).
+  const std::vector<double> ref = fold_frequencies(duffing_branch(std::nullopt));
+  ASSERT_EQ(ref.size(), 2u);
+  EXPECT_NEAR(ref[0], 1.21609809, 1e-8);
+  EXPECT_NEAR(ref[1], 1.40042939, 1e-8);
+  for (bool describing : {true, false}) {
+    const std::vector<double> w = fold_frequencies(duffing_branch(harmonics(1, 0, describing)));
+    ASSERT_EQ(w.size(), 2u);
+    EXPECT_NEAR(w[0], ref[0], 1e-10);
+    EXPECT_NEAR(w[1], ref[1], 1e-10);
+  }
+}
+
+TEST(HarmonicBalance, DuffingFoldsConvergeToTheExactOrbits) {
+  // m = 1, c = 0.1, k = 1, beta = 0.1, F = 0.5 (df-reference.md section 11): HB3 and HB5 folds
+  // (independent extended-system computation) to 1e-8, H = 7 to the shooting folds 1.40359820,
+  // 1.21644313 within 1e-7 (this repository's shooting gives 1.4035982, 1.21644313 too).
+  const std::vector<double> h3 = fold_frequencies(duffing_branch(harmonics(3)));
+  ASSERT_EQ(h3.size(), 2u);
+  EXPECT_NEAR(h3[0], 1.2164430873, 1e-8);
+  EXPECT_NEAR(h3[1], 1.4035941262, 1e-8);
+  const std::vector<double> h5 = fold_frequencies(duffing_branch(harmonics(5)));
+  ASSERT_EQ(h5.size(), 2u);
+  EXPECT_NEAR(h5[0], 1.2164431283, 1e-8);
+  EXPECT_NEAR(h5[1], 1.4035981941, 1e-8);
+  const core::BranchRecord r7 = duffing_branch(harmonics(7));
+  const std::vector<double> h7 = fold_frequencies(r7);
+  ASSERT_EQ(h7.size(), 2u);
+  EXPECT_NEAR(h7[0], 1.21644313, 1e-7);
+  EXPECT_NEAR(h7[1], 1.40359820, 1e-7);
+  // NLvib's example (2 zeta = 0.05, gamma = 0.1, F = 0.18): folds 1.26960 and 1.11570 (AUTO-07p
+  // collocation and NLvib's H = 7 agree to 1e-5).
+  const std::vector<double> nl = fold_frequencies(
+      duffing_branch(harmonics(7), {"matrix.C=0.05", "forced.amplitude=0.18", "forced.w_max=2"}));
+  ASSERT_EQ(nl.size(), 2u);
+  EXPECT_NEAR(nl[0], 1.11570, 1e-5);
+  EXPECT_NEAR(nl[1], 1.26960, 1e-5);
+}
+
+TEST(HarmonicBalance, HillMultipliersObeyLiouvilleAndTheAveragedEquations) {
+  // For x'' + c x' + k x + beta x^3 = F sin wt the monodromy determinant is exp(-c T) on every
+  // orbit (Liouville): the product of Hill's two multipliers must equal it. At w = 1.3 the
+  // averaged equations (df-reference.md section 11) make the middle branch the unstable one.
+  const core::BranchRecord r = duffing_branch(harmonics(7));
+  int near13 = 0;
+  std::vector<std::pair<double, bool>> at13;
+  const int kw = r.column("omega"), ka = r.column("amplitude");
+  for (const core::Row* row : r.points()) {
+    ASSERT_EQ(row->spectrum.values.size(), 2u);
+    const double w = row->values[static_cast<std::size_t>(kw)], T = 2.0 * kPi / w;
+    const double det = std::abs(row->spectrum.values[0] * row->spectrum.values[1]);
+    EXPECT_NEAR(det / std::exp(-0.1 * T), 1.0, 1e-6) << "w = " << w;
+    if (std::fabs(w - 1.3) < 0.01) at13.push_back({row->values[static_cast<std::size_t>(ka)], row->spectrum.stable()}), ++near13;
+  }
+  std::sort(at13.begin(), at13.end());
+  ASSERT_GE(near13, 3);
+  EXPECT_TRUE(at13.front().second);  // lower branch (A ~ 0.76)
+  EXPECT_TRUE(at13.back().second);   // upper branch (A ~ 3.2)
+  bool middle_unstable = false;
+  for (const auto& [A, stable] : at13)
+    if (A > 1.5 && A < 3.0) middle_unstable = !stable;
+  EXPECT_TRUE(middle_unstable);
+}
+
+TEST(HarmonicBalance, RejectsBadSetups) {
+  analysis::ForcedCase fc = analysis::load_forced_case(case_path("duffing_hardening.ini"));
+  model::VectorXcd shape(1);
+  shape(0) = 1.0;
+  EXPECT_THROW(HarmonicBalance(fc.model, shape, problems::Sweep::frequency, 0.5, harmonics(0)), Error);
+  EXPECT_THROW(HarmonicBalance(fc.model, shape, problems::Sweep::frequency, 0.5, harmonics(3, 6)), Error);
+  EXPECT_THROW(HarmonicBalance(fc.model, shape, problems::Sweep::frequency, 0.5, harmonics(2, 0, true)), Error);
+  EXPECT_EQ(HarmonicSetup::default_samples(fc.model, 7), 30);  // (3 + 1) 7 + 1 = 29, made even
+}
