@@ -4,6 +4,7 @@
 #include "dfcont/analysis/steps.hpp"
 #include "dfcont/core/fold_problem.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -96,9 +97,11 @@ void progress(const HuntingOptions& o, int id, const std::string& from, const co
               << b.stop_reason << "\n";
 }
 
-// The DF point raised to H harmonics one harmonic at a time (Newton at the DF amplitude each
-// time): Newton straight from the DF point fails for H >~ 9 on friction models.
-core::Correction harmonic_start(const problems::HarmonicBalance& hb, const VectorXd& df_point, const HuntingOptions& o) {
+// The DF point raised to H harmonics one harmonic at a time, Newton holding the unknown `fixed`
+// (the amplitude, or the parameter for loci flat in amplitude) each time: Newton straight from
+// the DF point fails for H >~ 9 on friction models.
+core::Correction harmonic_start(const problems::HarmonicBalance& hb, const VectorXd& df_point, int fixed,
+                                const HuntingOptions& o) {
   problems::HarmonicSetup s = hb.setup();
   s.harmonics = 1;
   auto low = std::make_unique<problems::HarmonicBalance>(hb.model(), hb.ref(), s);
@@ -109,7 +112,7 @@ core::Correction harmonic_start(const problems::HarmonicBalance& hb, const Vecto
     auto next = std::make_unique<problems::HarmonicBalance>(hb.model(), hb.ref(), s);
     const VectorXd guess = next->resize(c.x, *low);
     next->set_reference(guess);
-    c = core::correct(*next, guess, next->iA(), o.steps);
+    c = core::correct(*next, guess, fixed, o.steps);
     if (!c.ok) {
       c.why = "Newton failed at H = " + std::to_string(h) + (c.why.empty() ? "" : ": " + c.why);
       return c;
@@ -117,6 +120,21 @@ core::Correction harmonic_start(const problems::HarmonicBalance& hb, const Vecto
     low = std::move(next);
   }
   return c;
+}
+
+// DF points of a branch to start harmonic balance from, in the order tried: the branch's start,
+// then its median and largest amplitudes (friction sticks least there, so higher harmonics are
+// smaller and Newton's start is closer).
+std::vector<std::size_t> start_candidates(const core::BranchRecord& df, const core::BranchInfo& bi) {
+  std::vector<std::size_t> rows;
+  for (std::size_t i = 0; i < df.rows.size(); ++i)
+    if (df.rows[i].branch == bi.id && df.rows[i].label.empty()) rows.push_back(i);
+  const auto k = static_cast<std::size_t>(df.column("amplitude"));
+  std::sort(rows.begin(), rows.end(), [&](std::size_t a, std::size_t b) { return df.rows[a].values[k] < df.rows[b].values[k]; });
+  std::vector<std::size_t> out{bi.start_row};
+  for (double q : {0.5, 0.9})
+    if (!rows.empty()) out.push_back(rows[static_cast<std::size_t>(q * static_cast<double>(rows.size() - 1))]);
+  return out;
 }
 
 // Harmonic balance from the start point of every DF branch.
@@ -151,20 +169,28 @@ core::BranchRecord harmonic_hunting(const model::Model& m, const HuntingOptions&
       core::append_branch(r, hb, none, from);
       continue;
     }
-    const core::Row& row = df.rows[bi.start_row];
-    const core::Correction c = harmonic_start(hb, hb.lift(lc.X(row.x), row.x(lc.iw()), row.x(lc.ip())), o);
+    const int fixed = o.p_start > 0.0 ? hb.ip() : hb.iA();
+    core::Correction c;
+    const core::Row* row = nullptr;
+    std::string tried;
+    for (std::size_t i : start_candidates(df, bi)) {
+      row = &df.rows[i];
+      c = harmonic_start(hb, hb.lift(lc.X(row->x), row->x(lc.iw()), row->x(lc.ip())), fixed, o);
+      if (c.ok) break;
+      tried += (tried.empty() ? "" : "; ") + std::string("at A = ") + fmt(row->x(lc.iA())) + ": " + c.why;
+    }
     if (!c.ok) {
       core::Branch none;
-      none.stop_reason = "no harmonic-balance orbit at the DF start point: " + c.why;
+      none.stop_reason = "no harmonic-balance orbit from the DF points " + tried;
       core::append_branch(r, hb, none, from);
       continue;
     }
     const VectorXd x0 = c.x;
     hb.set_reference(x0);
     VectorXd d = VectorXd::Zero(hb.dim());
-    d(hb.iA()) = 1.0;
-    const core::Branch b = core::trace_both_ways(hb, x0, d, co, hb.iA());
-    progress(o, core::append_branch(r, hb, b, from + " (A = " + fmt(row.x(lc.iA())) + ")"), from, b);
+    d(fixed) = 1.0;
+    const core::Branch b = core::trace_both_ways(hb, x0, d, co, fixed);
+    progress(o, core::append_branch(r, hb, b, from + " (A = " + fmt(row->x(lc.iA())) + ")"), from, b);
   }
   set_nonlinear_critical(r, m, hb.layout()[hb.ip()].unit);
   return r;
