@@ -244,3 +244,23 @@ TEST(HarmonicBalance, RejectsBadSetups) {
   EXPECT_THROW(HarmonicBalance(fc.model, shape, problems::Sweep::frequency, 0.5, harmonics(2, 0, true)), Error);
   EXPECT_EQ(HarmonicSetup::default_samples(fc.model, 7), 30);  // (3 + 1) 7 + 1 = 29, made even
 }
+
+TEST(HarmonicBalance, HystereticLoopMatchesTheClosedFormDescribingFunction) {
+  // The Jenkins spring-slider (seed 3-11) driven by z = A sin t: the loop the AFT evaluator runs
+  // over the samples has the first harmonic of the closed-form SIDF (derived independently,
+  // checked against quadrature in test_elements_closed_vs_numeric) to the sampling error ~10/N^2.
+  const auto e = std::make_shared<elements::Jenkins>("yaw", 105630.0, 0.25 * kPi / 180.0, 0.0);
+  const numerics::FourierBasis b(5, 4096);
+  const auto ev = problems::aft_forces(e, b);
+  for (double A : {0.5 * e->psi0(), 2.0 * e->psi0(), 10.0 * e->psi0()}) {
+    VectorXd Z = VectorXd::Zero(b.size());
+    Z(numerics::FourierBasis::sin_index(1)) = A;
+    problems::HarmonicForce hf;
+    ev->evaluate(Z, b.derivative() * Z, 1.0, false, hf);
+    // z = Re(Zc e^{jt}) with Zc = -jA; the force's first harmonic is Re(N Zc e^{jt}).
+    const model::cplx F = e->sidf(A, 1.0) * model::cplx(0.0, -A);
+    EXPECT_NEAR(hf.F(1), F.real(), 1e-6 * std::abs(F)) << "A = " << A;
+    EXPECT_NEAR(hf.F(2), -F.imag(), 1e-6 * std::abs(F)) << "A = " << A;
+    EXPECT_NEAR(hf.F(0), 0.0, 1e-9 * std::abs(F));
+  }
+}
