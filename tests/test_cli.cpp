@@ -26,7 +26,7 @@ TEST(Cli, HelpAndVersion) {
 
 TEST(Cli, DfWritesCsvAndSvgForEveryElement) {
   for (const char* kind : {"deadband", "hardening", "stop", "saturation", "coulomb", "spring_coulomb", "jenkins",
-                           "cubic", "one_sided", "tabulated", "wheelrail"}) {
+                           "cubic", "one_sided", "contact", "tabulated", "wheelrail"}) {
     const fs::path out = fs::temp_directory_path() / (std::string("dfcont_df_") + kind);
     fs::remove_all(out);
     ASSERT_EQ(run(std::string("df ") + kind + " --quiet --points 40 --out " + out.string()), 0) << kind;

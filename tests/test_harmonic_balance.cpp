@@ -264,3 +264,28 @@ TEST(HarmonicBalance, HystereticLoopMatchesTheClosedFormDescribingFunction) {
     EXPECT_NEAR(hf.F(0), 0.0, 1e-9 * std::abs(F));
   }
 }
+
+TEST(HarmonicBalance, HalfCarRockAndRollJumpsMatchTheExactOrbits) {
+  // cases/rock_and_roll_halfcar.ini at h0 = 0.5 in: the roll resonance bends over as the wheels
+  // lift. The exact periodic orbits of the same equations (dfcont shoot on this case, this
+  // repository's shooting with CVODES) fold at w = 4.846967 and 4.904867 rad/s. Bias + 5
+  // harmonics gives both within 2e-4; the DF without bias is off by about 1 % at the lower one.
+  const std::vector<std::string> h05 = {"forced.amplitude=0.0088495575"};
+  analysis::ForcedCase fc = analysis::load_forced_case(case_path("rock_and_roll_halfcar.ini"), h05);
+  fc.options.quiet = true;
+  fc.options.harmonics = harmonics(5);
+  const core::BranchRecord r = analysis::trace_forced(fc.model, fc.options);
+  const std::vector<double> w = fold_frequencies(r);
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_NEAR(w[0] / 4.846967, 1.0, 2e-4);
+  EXPECT_NEAR(w[1] / 4.904867, 1.0, 2e-4);
+  // Speeds: V = w L / (2 pi 17.6) mph with L = 468 in.
+  EXPECT_NEAR(r.value(r.specials.front().row, "speed"), r.value(r.specials.front().row, "omega") * 468.0 / (2 * kPi * 17.6), 1e-12);
+  double lift = 0.0;
+  for (const core::Row* p : r.points()) lift = std::max(lift, p->values[static_cast<std::size_t>(r.column("lift_left"))]);
+  EXPECT_GT(lift, 0.1);  // the left wheels lift for part of the period at the peak
+  fc.options.harmonics.reset();
+  const std::vector<double> df = fold_frequencies(analysis::trace_forced(fc.model, fc.options));
+  ASSERT_EQ(df.size(), 2u);
+  EXPECT_GT(std::fabs(df[0] / 4.846967 - 1.0), 10.0 * std::fabs(w[0] / 4.846967 - 1.0));
+}

@@ -1,5 +1,7 @@
 #include "dfcont/analysis/case.hpp"
 
+#include <cmath>
+
 #include "dfcont/error.hpp"
 #include "dfcont/models/builtin_models.hpp"
 
@@ -19,6 +21,10 @@ SimSettings SimSettings::read(io::CaseConfig& cfg) {
   s.ramp_rates = cfg.list(k + "ramp_rates", std::vector<double>{});
   s.sweep_points = cfg.integer(k + "sweep_points", s.sweep_points);
   s.ramp_stop = cfg.num(k + "ramp_stop", s.ramp_stop);
+  for (double h : cfg.list(k + "harmonics", std::vector<double>{})) {
+    cfg.require(h >= 1 && h <= 200 && h == std::floor(h), k + "harmonics", h, "must be whole numbers in [1, 200]");
+    s.harmonics.push_back(static_cast<int>(h));
+  }
   auto need = [&](bool ok, const std::string& key, double v, const char* what) { cfg.require(ok, "simulate." + key, v, what); };
   need(s.integrator.rtol > 0 && s.integrator.rtol < 1e-2, "rtol", s.integrator.rtol, "must be in (0, 1e-2)");
   need(s.integrator.atol > 0, "atol", s.integrator.atol, "must be > 0");

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <numbers>
 
 #include "dfcont/error.hpp"
 #include "dfcont/models/builtin_models.hpp"
@@ -32,6 +33,9 @@ ForcedOptions ForcedOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   o.shape = cfg.list(s + "shape", std::vector<double>(static_cast<std::size_t>(m.ni()), 1.0));
   o.steps = read_steps(cfg, "forced", o.steps);
   o.harmonics = read_harmonics(cfg, "forced");
+  o.speed_wavelength = cfg.num(s + "speed_wavelength", 0.0);
+  o.speed_factor = cfg.num(s + "speed_factor", 1.0);
+  o.speed_unit = cfg.text(s + "speed_unit", "");
   auto need = [&](bool ok, const std::string& key, double v, const char* what) { cfg.require(ok, "forced." + key, v, what); };
   need(o.w_min > 0, "w_min", o.w_min, "must be > 0");
   need(o.w_max > o.w_min, "w_max", o.w_max, "must exceed w_min");
@@ -41,6 +45,8 @@ ForcedOptions ForcedOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   need(o.sweep == Sweep::frequency || (o.frequency > 0 && o.AR_max > 0), "frequency", o.frequency,
        "and AR_max must be > 0 for an amplitude sweep");
   need(o.AR_max >= 0, "AR_max", o.AR_max, "must be >= 0");
+  need(o.speed_wavelength >= 0, "speed_wavelength", o.speed_wavelength, "must be >= 0 (0: no speed column)");
+  need(o.speed_factor > 0, "speed_factor", o.speed_factor, "must be > 0");
   return o;
 }
 
@@ -155,6 +161,17 @@ void set_peak(core::BranchRecord& r) {
   r.set("peak_input_amplitude", v("input_amplitude"));
 }
 
+// The vehicle speed at which the track input has frequency w: V = w L / (2 pi factor).
+void add_speed(core::BranchRecord& r, const ForcedOptions& o) {
+  if (o.speed_wavelength <= 0.0 || o.sweep != Sweep::frequency) return;
+  const auto kw = static_cast<std::size_t>(r.column("omega"));
+  r.columns.push_back({"speed", o.speed_unit});
+  for (auto& row : r.rows)
+    row.values.push_back(row.values[kw] * o.speed_wavelength / (2.0 * std::numbers::pi * o.speed_factor));
+  r.plot.x = "speed";
+  r.plot.x_label = "speed" + (o.speed_unit.empty() ? std::string() : " (" + o.speed_unit + ")");
+}
+
 }  // namespace
 
 core::BranchRecord trace_forced(const model::Model& m, const ForcedOptions& o) {
@@ -185,6 +202,7 @@ core::BranchRecord trace_forced(const model::Model& m, const ForcedOptions& o) {
   }
   set_hysteresis(r);
   set_peak(r);
+  add_speed(r, o);
   return r;
 }
 

@@ -69,6 +69,22 @@ core::VectorXd Shooter::from_harmonic(const model::VectorXcd& X, double w, doubl
     for (int i = a; i < b; ++i) sc[static_cast<std::size_t>(i)] = std::max(sc[static_cast<std::size_t>(i)], 1e-3 * mx + 1e-300);
   };
   floor_group(0, n), floor_group(n, 2 * n), floor_group(2 * n, ode.size());
+  // A DOF at rest by symmetry (bounce under pure roll input) is measured against the element
+  // inputs it shares with the moving DOFs, so that its scaled state stays of order one when it
+  // starts to move (wheel lift).
+  const model::Matrices mt = ode.model().at(s.autonomous ? p : ode.model().parameter_value());
+  const std::vector<double> moving = sc;
+  for (std::size_t e = 0; e < mt.c.size(); ++e)
+    for (int j = 0; j < n; ++j) {
+      if (mt.c[e](j) == 0.0) continue;
+      for (int part : {0, n}) {  // positions, then rates
+        double z = 0.0;
+        for (int k = 0; k < n; ++k)
+          if (k != j) z += std::fabs(mt.c[e](k)) * moving[static_cast<std::size_t>(part + k)];
+        auto& v = sc[static_cast<std::size_t>(part + j)];
+        v = std::max(v, 0.1 * z / std::fabs(mt.c[e](j)));
+      }
+    }
   for (int i = 2 * n; i < ode.size(); ++i)  // a slider that never moves: its range sets its size
     if (sc[static_cast<std::size_t>(i)] < 1e-200) sc[static_cast<std::size_t>(i)] = sc[0];
   orbit->set_state_scale(sc);

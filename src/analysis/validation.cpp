@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -469,6 +470,68 @@ MonteCarlo monte_carlo(const model::Model& m, const RandomOptions& o, const Rand
   }
   mc.cpu_ms = ms_since(t0);
   return mc;
+}
+
+namespace {
+
+template <class Trace>
+std::vector<HarmonicRow> harmonic_rows(const model::Model& m, const std::vector<int>& orders, const Validation& v,
+                                       const std::string& x, const std::string& out, Trace&& trace) {
+  std::vector<HarmonicRow> rows;
+  if (orders.empty()) return rows;
+  std::vector<int> all{0};  // the DF first
+  all.insert(all.end(), orders.begin(), orders.end());
+  for (int H : all) {
+    std::optional<problems::HarmonicSetup> hs;
+    if (H > 0) hs = problems::HarmonicSetup{H, 0, false};
+    const std::clock_t t0 = std::clock();
+    const core::BranchRecord r = trace(hs);
+    const double ms = 1e3 * double(std::clock() - t0) / CLOCKS_PER_SEC;
+    for (const auto& b : r.branches) {
+      HarmonicRow row;
+      row.H = H, row.N = hs ? problems::HarmonicSetup::default_samples(m, H) : 0, row.branch = b.id, row.cpu_ms = ms;
+      for (const auto& sp : r.specials)
+        if (sp.branch == b.id && (sp.kind == core::SpecialKind::fold || sp.kind == core::SpecialKind::jump_up ||
+                                  sp.kind == core::SpecialKind::jump_down))
+          row.folds.push_back(r.value(sp.row, x));
+      for (const core::Row* f : v.exact.rows_of(core::SpecialKind::fold))
+        if (f->branch == b.id) row.exact.push_back(f->values[static_cast<std::size_t>(v.exact.column(x))]);
+      std::sort(row.folds.begin(), row.folds.end());
+      std::sort(row.exact.begin(), row.exact.end());
+      const int ka = r.column(out);
+      for (const core::Row* p : r.points()) {
+        if (p->branch != b.id) continue;
+        row.peak = std::max(row.peak, p->values[static_cast<std::size_t>(ka)]);
+        for (std::size_t c = 0; c < r.columns.size(); ++c)
+          if (r.columns[c].name.rfind("lift_", 0) == 0) row.lift = std::max(row.lift, p->values[c]);
+      }
+      if (row.folds.empty()) row.note = b.stop_reason;
+      rows.push_back(row);
+    }
+  }
+  return rows;
+}
+
+}  // namespace
+
+std::vector<HarmonicRow> harmonic_hunting(const model::Model& m, const HuntingOptions& ho, const Validation& v,
+                                          const std::vector<int>& orders) {
+  return harmonic_rows(m, orders, v, m.parameter(), "amplitude", [&](const std::optional<problems::HarmonicSetup>& h) {
+    HuntingOptions o = ho;
+    o.quiet = true;
+    o.harmonics = h;
+    return trace_hunting(m, o);
+  });
+}
+
+std::vector<HarmonicRow> harmonic_forced(const model::Model& m, const ForcedOptions& fo, const Validation& v,
+                                         const std::vector<int>& orders) {
+  return harmonic_rows(m, orders, v, "omega", "amplitude", [&](const std::optional<problems::HarmonicSetup>& h) {
+    ForcedOptions o = fo;
+    o.quiet = true;
+    o.harmonics = h;
+    return trace_forced(m, o);
+  });
 }
 
 }  // namespace dfcont::analysis

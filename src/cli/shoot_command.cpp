@@ -43,6 +43,9 @@ int run_shoot(const std::vector<std::string>& args) {
   so.quiet = a->quiet;
   analysis::require_section(c, a->case_path, analysis);
   core::BranchRecord r;
+  // Exact orbits start from the DF branch, whatever method the case prefers.
+  if (c.hunting) c.hunting->harmonics.reset();
+  if (c.forced) c.forced->harmonics.reset();
   if (analysis == "hunting") {
     c.hunting->quiet = true;
     r = analysis::shoot_hunting(c.model, *c.hunting, analysis::trace_hunting(c.model, *c.hunting), so);

@@ -2,6 +2,7 @@
 #include <boost/program_options.hpp>
 #include <cmath>
 #include <iostream>
+#include <numbers>
 
 #include "dfcont/analysis/validation.hpp"
 #include "dfcont/cli/commands.hpp"
@@ -267,6 +268,40 @@ std::vector<io::CurvePoint> curve(const core::BranchRecord& r, const std::string
   return out;
 }
 
+std::string join(const std::vector<double>& v) {
+  std::string s;
+  for (double x : v) s += (s.empty() ? "" : ", ") + g(x, 7);
+  return s.empty() ? "-" : s;
+}
+
+// Fold errors of harmonic balance per H against the exact orbits, as a markdown table.
+std::string harmonic_md(const analysis::Case& c, const std::string& which, const std::vector<analysis::HarmonicRow>& rows) {
+  if (rows.empty()) return "";
+  const bool forced = which == "forced";
+  const double to_speed = forced && c.forced->speed_wavelength > 0
+                              ? c.forced->speed_wavelength / (2.0 * std::numbers::pi * c.forced->speed_factor)
+                              : 0.0;
+  auto conv = [&](std::vector<double> v) {
+    if (to_speed > 0) for (double& x : v) x *= to_speed;
+    return v;
+  };
+  const std::string x = forced ? (to_speed > 0 ? "speed (" + c.forced->speed_unit + ")" : "frequency (rad/s)")
+                               : c.model.parameter();
+  std::string md = "\nHarmonic balance (bias + H harmonics, AFT with N samples; H = 0 is the DF) against the folds of the "
+                   "exact orbits, " + x + ":\n\n| branch | H | N | folds | exact folds | fold errors | peak amplitude |" +
+                   (forced ? " max lift fraction |" : "") + " CPU ms |\n|---|---|---|---|---|---|---|" + (forced ? "---|" : "") + "---|\n";
+  for (const auto& r : rows) {
+    std::string err;
+    for (std::size_t i = 0; i < r.folds.size() && i < r.exact.size() && r.folds.size() == r.exact.size(); ++i)
+      err += (err.empty() ? "" : ", ") + pct(r.folds[i] / r.exact[i] - 1.0);
+    if (err.empty()) err = r.folds.size() == r.exact.size() ? "-" : "fold counts differ";
+    md += "| " + std::to_string(r.branch) + " | " + std::to_string(r.H) + " | " + (r.N ? std::to_string(r.N) : "-") + " | " +
+          join(conv(r.folds)) + (r.note.empty() ? "" : " (" + r.note + ")") + " | " + join(conv(r.exact)) + " | " + err + " | " +
+          g(r.peak) + " |" + (forced ? " " + g(r.lift, 3) + " |" : "") + " " + g(r.cpu_ms, 4) + " |\n";
+  }
+  return md + "\n";
+}
+
 }  // namespace
 
 int run_validate(const std::vector<std::string>& args) {
@@ -290,6 +325,10 @@ int run_validate(const std::vector<std::string>& args) {
   const bool quiet = a->quiet;
   c.sim.quiet = quiet;
   if (which == "random") return validate_random(case_path, c, out_dir);
+  // Point by point the DF is compared (its rows start the exact orbits); harmonic balance is
+  // compared fold by fold below, for the orders in [simulate] harmonics.
+  if (c.hunting) c.hunting->harmonics.reset();
+  if (c.forced) c.forced->harmonics.reset();
   analysis::Validation v;
   std::vector<io::CurvePoint> branch;
   std::string exact_y;
@@ -306,11 +345,14 @@ int run_validate(const std::vector<std::string>& args) {
     v = analysis::validate_forced(c.model, *c.forced, df, c.sim, points);
     exact_y = "h1_" + c.model.dofs()[static_cast<std::size_t>(c.forced->output_dof)];
   }
+  const std::vector<analysis::HarmonicRow> hb =
+      which == "hunting" ? analysis::harmonic_hunting(c.model, *c.hunting, v, c.sim.harmonics)
+                         : analysis::harmonic_forced(c.model, *c.forced, v, c.sim.harmonics);
   io::ensure_dir(out_dir);
   write_csv(out_dir + "/validation.csv", c.model, which == "hunting" ? c.model.parameter() : "frequency", v);
   io::write_atomic(out_dir + "/summary.json", summary(c.model, which, v).dump());
   io::write_atomic(out_dir + "/validation.svg", plot(c.model, which, v, branch, exact_y));
-  io::write_atomic(out_dir + "/report.md", report_md(case_path, c.model, which, v));
+  io::write_atomic(out_dir + "/report.md", report_md(case_path, c.model, which, v) + harmonic_md(c, which, hb));
   std::cout << "wrote " << out_dir << "/validation.csv, summary.json, validation.svg and report.md (" << v.points.size()
             << " points, " << v.comparable << " compared with exact orbits, " << v.agreements << " agree)\n";
   return 0;

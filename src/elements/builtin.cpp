@@ -233,4 +233,21 @@ GaussianDF OneSided::ridf(double m, double sigma, double sigma_dot) const {
           0.0};
 }
 
+Contact::Contact(std::string name, double K, double d_st)
+    : OneSided(std::move(name), K, 0.0, K * d_st), static_force_(K * d_st) {}
+
+double Contact::force(double z, double zdot, const double* s) const { return OneSided::force(z, zdot, s) - static_force_; }
+
+BiasSineDF Contact::didf(double B, double A, double w) const {
+  BiasSineDF d = OneSided::didf(B, A, w);
+  d.mean -= static_force_;
+  return d;
+}
+
+GaussianDF Contact::ridf(double m, double sigma, double sigma_dot) const {
+  GaussianDF g = OneSided::ridf(m, sigma, sigma_dot);
+  g.mean -= static_force_;
+  return g;
+}
+
 }  // namespace dfcont::elements

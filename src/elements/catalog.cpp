@@ -126,6 +126,13 @@ std::vector<ElementInfo> build_catalog() {
                [](const std::string& n, const Params& p) -> ElementPtr {
                  return std::make_shared<OneSided>(n, p.num("K"), p.num("clearance"), p.num("preload"));
                }});
+  c.push_back({"contact", "preloaded spring group that pushes but never pulls, from static equilibrium: K max(z, -d_st)",
+               "2-19..2-24, Fig. 2-10",
+               {{"K", "1", "spring rate while loaded", D::positive},
+                {"d_st", "1", "static deflection (preload K d_st); the contact lifts at z = -d_st", D::positive}},
+               [](const std::string& n, const Params& p) -> ElementPtr {
+                 return std::make_shared<Contact>(n, p.num("K"), p.num("d_st"));
+               }});
   c.push_back({"tabulated", "law f(z) from a CSV table", "3-5, 3-15..3-17",
                {{"file", kDefaultGeometry, "CSV file (header row)", D::text},
                 {"x", "", "grid column (default: first)", D::text},

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "dfcont/error.hpp"
@@ -58,8 +59,11 @@ HarmonicBalance::HarmonicBalance(const model::Model& m, VectorXcd shape, Sweep s
 }
 
 void HarmonicBalance::init() {
-  for (const auto& t : m_.elements)
-    forces_.push_back(setup_.describing ? describing_forces(t.element) : aft_forces(t.element, basis_));
+  for (std::size_t e = 0; e < m_.elements.size(); ++e) {
+    const auto& el = m_.elements[e].element;
+    forces_.push_back(setup_.describing ? describing_forces(el) : aft_forces(el, basis_));
+    if (el->lifted(-std::numeric_limits<double>::max())) contacts_.push_back(e);
+  }
   scale_ = VectorXd::Ones(dim());
   row_scale_ = VectorXd::Ones(n_);
 }
@@ -141,21 +145,8 @@ void HarmonicBalance::equations(const VectorXd& x, VectorXd& R, Linearisation* l
   // Elements: z = (c + w d D) Q + (g + w gd D) U, forces entering along b.
   HarmonicForce hf;
   for (std::size_t e = 0; e < forces_.size(); ++e) {
-    VectorXd Z = VectorXd::Zero(nc_), dZw = VectorXd::Zero(nc_), Zu = VectorXd::Zero(nc_);
-    for (int j = 0; j < n_; ++j) {
-      const double c = mt.c[e](j), d = mt.d[e](j);
-      if (c != 0.0) Z += c * Qj[j];
-      if (d != 0.0) Z += ww * d * DQ[j], dZw += d * DQ[j];
-    }
-    if (!mt.g.empty() && mt.g[e].size() > 0)
-      for (std::size_t k = 0; k < U.size(); ++k) {
-        const double g = mt.g[e](static_cast<Index>(k)), gd = mt.gd[e].size() ? mt.gd[e](static_cast<Index>(k)) : 0.0;
-        if (g == 0.0 && gd == 0.0) continue;
-        const VectorXd DU = D * U[k];
-        Zu += g * U[k] + ww * gd * DU;
-        dZw += g * dU[k] + gd * DU + ww * gd * (D * dU[k]);
-      }
-    Z += Zu;
+    VectorXd Z, Zu, dZw;
+    element_input(mt, e, Qj, DQ, U, dU, ww, Z, Zu, dZw);
     const VectorXd DZ = D * Z;
     forces_[e]->evaluate(Z, ww * DZ, ww, lin != nullptr, hf);
     const VectorXd& be = mt.b[e];
@@ -179,6 +170,28 @@ void HarmonicBalance::equations(const VectorXd& x, VectorXd& R, Linearisation* l
       }
     }
   }
+}
+
+void HarmonicBalance::element_input(const model::Matrices& mt, std::size_t e, const std::vector<VectorXd>& Qj,
+                                    const std::vector<VectorXd>& DQ, const std::vector<VectorXd>& U,
+                                    const std::vector<VectorXd>& dU, double ww, VectorXd& Z, VectorXd& Zu,
+                                    VectorXd& dZw) const {
+  const MatrixXd& D = basis_.derivative();
+  Z.setZero(nc_), dZw.setZero(nc_), Zu.setZero(nc_);
+  for (int j = 0; j < n_; ++j) {
+    const double c = mt.c[e](j), d = mt.d[e](j);
+    if (c != 0.0) Z += c * Qj[j];
+    if (d != 0.0) Z += ww * d * DQ[j], dZw += d * DQ[j];
+  }
+  if (!mt.g.empty() && mt.g[e].size() > 0)
+    for (std::size_t k = 0; k < U.size(); ++k) {
+      const double g = mt.g[e](static_cast<Index>(k)), gd = mt.gd[e].size() ? mt.gd[e](static_cast<Index>(k)) : 0.0;
+      if (g == 0.0 && gd == 0.0) continue;
+      const VectorXd DU = D * U[k];
+      Zu += g * U[k] + ww * gd * DU;
+      dZw += g * dU[k] + gd * DU + ww * gd * (D * dU[k]);
+    }
+  Z += Zu;
 }
 
 void HarmonicBalance::residual(const VectorXd& x, VectorXd& F) const {
@@ -240,13 +253,33 @@ VectorXd HarmonicBalance::resize(const VectorXd& x, const HarmonicBalance& from)
 
 namespace {
 double dof_size(const VectorXd& q) { return q.cwiseAbs().maxCoeff(); }
+// Floor of a DOF's scale relative to the largest DOF: a DOF that is zero by symmetry (bounce under
+// pure roll input) must not turn round-off into scaled Newton steps above the step tolerance.
+constexpr double kScaleFloor = 1e-4;
 }  // namespace
 
-void HarmonicBalance::set_reference(const VectorXd& x) {
+VectorXd HarmonicBalance::dof_scales(const VectorXd& x) const {
   double all = 1e-300;
-  for (int j = 0; j < n_; ++j) all = std::max(all, dof_size(Q(x, j)));
   VectorXd s(n_);
-  for (int j = 0; j < n_; ++j) s(j) = std::max(dof_size(Q(x, j)), 1e-6 * all);
+  for (int j = 0; j < n_; ++j) s(j) = dof_size(Q(x, j)), all = std::max(all, s(j));
+  // A DOF at rest by symmetry (bounce under pure roll input) is measured against the element
+  // inputs it shares with the moving DOFs, in its own units: when it starts to move (wheel lift)
+  // the scaled unknowns then stay of order one.
+  const model::Matrices& mt = matrices(p(x));
+  VectorXd floor = VectorXd::Constant(n_, kScaleFloor * all);
+  for (std::size_t e = 0; e < m_.elements.size(); ++e)
+    for (int j = 0; j < n_; ++j) {
+      if (mt.c[e](j) == 0.0) continue;
+      double z = 0.0;
+      for (int k = 0; k < n_; ++k)
+        if (k != j) z += std::fabs(mt.c[e](k)) * s(k);
+      floor(j) = std::max(floor(j), 0.1 * z / std::fabs(mt.c[e](j)));
+    }
+  return s.cwiseMax(floor);
+}
+
+void HarmonicBalance::set_reference(const VectorXd& x) {
+  const VectorXd s = dof_scales(x);
   for (int j = 0; j < n_; ++j) scale_.segment(j * nc_, nc_).setConstant(s(j));
   scale_(iw()) = std::max(std::fabs(x(iw())), 1e-300);
   if (kind_ == Kind::limit_cycle) scale_(ip()) = std::max(std::fabs(x(ip())), 1e-300);
@@ -255,22 +288,33 @@ void HarmonicBalance::set_reference(const VectorXd& x) {
   double forcing = 0.0;
   if (kind_ == Kind::forced)
     forcing = (mt.Bu.cwiseAbs() + ww * mt.Bd.cwiseAbs()).sum() * AR(x) * shape_.cwiseAbs().maxCoeff();
+  // Equations in units of the forces acting: linear terms, forcing, and each element's force at
+  // its small-amplitude gain (all of a DOF's stiffness may sit in elements: contacts, flanges).
+  const double ar = AR(x), shape_max = kind_ == Kind::forced ? shape_.cwiseAbs().maxCoeff() : 0.0;
   for (int i = 0; i < n_; ++i) {
     double r = forcing;
     for (int j = 0; j < n_; ++j)
       r += (std::fabs(mt.K(i, j)) + ww * std::fabs(mt.C(i, j)) + ww * ww * std::fabs(mt.M(i, j))) * s(j);
+    for (std::size_t e = 0; e < m_.elements.size(); ++e) {
+      if (mt.b[e](i) == 0.0) continue;
+      double z = 0.0;
+      for (int j = 0; j < n_; ++j) z += (std::fabs(mt.c[e](j)) + ww * std::fabs(mt.d[e](j))) * s(j);
+      if (!mt.g.empty() && mt.g[e].size() > 0)
+        for (Index k = 0; k < mt.g[e].size(); ++k)
+          z += (std::fabs(mt.g[e](k)) + (mt.gd[e].size() ? ww * std::fabs(mt.gd[e](k)) : 0.0)) * ar * shape_max;
+      r += std::fabs(mt.b[e](i)) * std::fabs(m_.elements[e].element->linear_gain()) * z;
+    }
     row_scale_(i) = r > 0.0 ? r : 1.0;
   }
 }
 
 bool HarmonicBalance::rescale(const VectorXd& x, const VectorXd& current, VectorXd& next) const {
   if (kind_ != Kind::forced) return false;
-  double all = 1e-300;
-  for (int j = 0; j < n_; ++j) all = std::max(all, dof_size(Q(x, j)));
+  const VectorXd sc = dof_scales(x);
   next = current;
   bool changed = false;
   for (int j = 0; j < n_; ++j) {
-    const double s = std::max(dof_size(Q(x, j)), 1e-6 * all), c = current(j * nc_);
+    const double s = sc(j), c = current(j * nc_);
     if (s > 2.0 * c || s < 0.5 * c) changed = true;
     next.segment(j * nc_, nc_).setConstant(s);
   }
@@ -316,6 +360,7 @@ std::vector<core::Column> HarmonicBalance::columns() const {
     for (int k = 2; k <= basis_.harmonics(); ++k) c.push_back({"h" + std::to_string(k) + "_" + d, ""});
     c.push_back({"peak_" + d, ""});
   }
+  for (std::size_t e : contacts_) c.push_back({"lift_" + m_.elements[e].element->name(), ""});
   return c;
 }
 
@@ -333,6 +378,19 @@ void HarmonicBalance::record(const VectorXd& x, std::vector<double>& row) const 
     for (int k = 2; k <= basis_.harmonics(); ++k) row.push_back(amp(j, k));
     const VectorXd q = fine.synthesis() * Q(x, j);
     row.push_back(0.5 * (q.maxCoeff() - q.minCoeff()));
+  }
+  if (contacts_.empty()) return;
+  const model::Matrices& mt = matrices(p(x));
+  std::vector<VectorXd> Qj(n_), DQ(n_), U, dU;
+  for (int j = 0; j < n_; ++j) Qj[j] = Q(x, j), DQ[j] = basis_.derivative() * Qj[j];
+  input_coefficients(mt, ww, AR(x), U, dU);
+  for (std::size_t e : contacts_) {
+    VectorXd Z, Zu, dZw;
+    element_input(mt, e, Qj, DQ, U, dU, ww, Z, Zu, dZw);
+    const VectorXd z = fine.synthesis() * Z;
+    int lifted = 0;
+    for (int i = 0; i < z.size(); ++i) lifted += m_.elements[e].element->lifted(z(i));
+    row.push_back(double(lifted) / double(z.size()));
   }
 }
 

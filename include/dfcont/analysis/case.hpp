@@ -24,6 +24,7 @@ struct SimSettings {
   std::vector<double> ramp_rates;  // parameter units per second, slowest last (hunting)
   double ramp_stop = 0.5;          // hunting has stopped below this fraction of the start amplitude
   int sweep_points = 40;           // stepped frequency sweep (forced)
+  std::vector<int> harmonics;      // validate: harmonic-balance orders compared with the exact folds
   bool quiet = false;
   // [simulate] keys: rtol, atol, method (bdf | adams), friction (events | regularised), eps,
   // max_periods, tol, floquet, ramp_rates, sweep_points. Every key has a default.

@@ -26,6 +26,10 @@ struct ForcedOptions {
   // Set: harmonic balance with a bias and H harmonics, Hill stability (else the first-harmonic DF
   // problem with the slow flow).
   std::optional<problems::HarmonicSetup> harmonics;
+  // Inputs fixed to the track (rail joints every `speed_wavelength` length units): each row also
+  // gets the vehicle speed w L / (2 pi speed_factor) in `speed_unit`, drawn on the x axis.
+  double speed_wavelength = 0.0, speed_factor = 1.0;
+  std::string speed_unit;
   bool quiet = false;
   static ForcedOptions read(io::CaseConfig& cfg, const model::Model& m);
 };

@@ -77,6 +77,22 @@ Validation validate_hunting(const model::Model& m, const HuntingOptions& ho, con
 Validation validate_forced(const model::Model& m, const ForcedOptions& fo, const core::BranchRecord& df,
                            const SimSettings& s, int n);
 
+// Harmonic balance of order H against the exact periodic orbits' folds (v.exact): per H (0: the
+// DF) and branch, the located folds (hunting: parameter; forced: frequency) beside the exact ones,
+// the peak first-harmonic amplitude of the output DOF (forced), the largest lift fraction of any
+// contact, and the CPU time of the branch.
+struct HarmonicRow {
+  int H = 0, N = 0, branch = 0;
+  std::vector<double> folds, exact;  // ascending
+  double peak = 0.0, lift = 0.0;
+  double cpu_ms = 0.0;
+  std::string note;  // why there is no fold (the branch's stop reason)
+};
+std::vector<HarmonicRow> harmonic_hunting(const model::Model& m, const HuntingOptions& ho, const Validation& v,
+                                          const std::vector<int>& orders);
+std::vector<HarmonicRow> harmonic_forced(const model::Model& m, const ForcedOptions& fo, const Validation& v,
+                                         const std::vector<int>& orders);
+
 // Monte Carlo of a random case: sample paths of the input (seeded), CVODE runs of the exact
 // equations, time-averaged mean squares per path, ensemble mean with a 95 % confidence interval,
 // against the statistical linearization of the same model.

@@ -114,9 +114,25 @@ class OneSided : public Element {
   BiasSineDF didf(double B, double A, double w) const override;
   GaussianDF ridf(double m, double sigma, double sigma_dot) const override;
   double offset() const { return e_; }
+  bool lifted(double z) const override { return z < e_; }
 
  private:
   double K_, e_;
+};
+
+// A spring group that pushes but never pulls, preloaded by a static load and measured from static
+// equilibrium: K max(z, -d_st) = K max(z + d_st, 0) - K d_st (seed 2-19..2-24, the half-car of
+// issue 12): the weight balances the preload, and the wheel lifts when z reaches -d_st.
+class Contact : public OneSided {
+ public:
+  Contact(std::string name, double K, double d_st);
+  std::string kind() const override { return "contact"; }
+  double force(double z, double zdot, const double* s) const override;
+  BiasSineDF didf(double B, double A, double w) const override;
+  GaussianDF ridf(double m, double sigma, double sigma_dot) const override;
+
+ private:
+  double static_force_;
 };
 
 }  // namespace dfcont::elements

@@ -70,6 +70,9 @@ class Element {
   // Degree of the law when it is a polynomial in z (AFT is then free of aliasing for enough
   // samples); -1 when it is not (kinks, friction, tables).
   virtual int polynomial_degree() const { return -1; }
+  // A contact that carries no load at input z (a lifted wheel): harmonic balance reports the
+  // fraction of the period spent so.
+  virtual bool lifted(double /*z*/) const { return false; }
 
   // ---- describing functions; defaults are the numeric path
   virtual bool closed_form() const { return false; }

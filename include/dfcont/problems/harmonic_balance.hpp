@@ -76,7 +76,8 @@ class HarmonicBalance : public core::Problem {
   core::Layout layout() const override;
   // PARAMETER or (omega, frequency_hz, input_amplitude), amplitude (first harmonic of the reference
   // or output DOF), then per DOF: amp_ (first harmonic), phase_deg_, bias_, h2_..hH_ (amplitudes of
-  // harmonics 2..H) and peak_ (half peak-to-peak of the synthesised motion).
+  // harmonics 2..H) and peak_ (half peak-to-peak of the synthesised motion); for every contact
+  // element (Element::lifted) lift_<element>, the fraction of the period it carries no load.
   std::vector<core::Column> columns() const override;
   // Forced: the parameter not swept ("input_amplitude" or "omega"), for fold curves.
   std::vector<std::string> parameters() const override;
@@ -132,7 +133,13 @@ class HarmonicBalance : public core::Problem {
   VectorXd scale_, row_scale_;
   mutable model::Matrices work_;
   mutable double work_p_ = -1.0;
+  std::vector<std::size_t> contacts_;  // elements that can lift
   void init();
+  VectorXd dof_scales(const VectorXd& x) const;  // typical magnitude of each DOF's coefficients
+  // Coefficients of element e's input: Z (all), Zu (the input part) and dZ/dw.
+  void element_input(const model::Matrices& mt, std::size_t e, const std::vector<VectorXd>& Qj,
+                     const std::vector<VectorXd>& DQ, const std::vector<VectorXd>& U, const std::vector<VectorXd>& dU,
+                     double w, VectorXd& Z, VectorXd& Zu, VectorXd& dZw) const;
   const model::Matrices& matrices(double p) const;
   void input_coefficients(const model::Matrices& mats, double w, double AR, std::vector<VectorXd>& U,
                           std::vector<VectorXd>& dUw) const;

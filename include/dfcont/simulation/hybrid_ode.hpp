@@ -65,6 +65,7 @@ class HybridSystem {
 class HybridOde : public HybridSystem {
  public:
   HybridOde(const model::Model& m, const OdeOptions& o = {});
+  const model::Model& model() const { return m_; }
   int size() const override { return 2 * n_ + ns_; }
   int n() const { return n_; }
   int nroots() const override { return static_cast<int>(kinks_.size() + frictions_.size() + 2 * plays_.size()); }
