@@ -292,9 +292,14 @@ std::string harmonic_md(const analysis::Case& c, const std::string& which, const
                    (forced ? " max lift fraction |" : "") + " CPU ms |\n|---|---|---|---|---|---|---|" + (forced ? "---|" : "") + "---|\n";
   for (const auto& r : rows) {
     std::string err;
-    for (std::size_t i = 0; i < r.folds.size() && i < r.exact.size() && r.folds.size() == r.exact.size(); ++i)
-      err += (err.empty() ? "" : ", ") + pct(r.folds[i] / r.exact[i] - 1.0);
-    if (err.empty()) err = r.folds.size() == r.exact.size() ? "-" : "fold counts differ";
+    if (!forced && !r.folds.empty() && !r.exact.empty()) {
+      // Hunting: the critical speed is the lowest fold of each (more folds may lie above it).
+      err = pct(r.folds.front() / r.exact.front() - 1.0) + " (lowest)";
+    } else {
+      for (std::size_t i = 0; i < r.folds.size() && i < r.exact.size() && r.folds.size() == r.exact.size(); ++i)
+        err += (err.empty() ? "" : ", ") + pct(r.folds[i] / r.exact[i] - 1.0);
+      if (err.empty()) err = r.folds.size() == r.exact.size() ? "-" : "fold counts differ";
+    }
     md += "| " + std::to_string(r.branch) + " | " + std::to_string(r.H) + " | " + (r.N ? std::to_string(r.N) : "-") + " | " +
           join(conv(r.folds)) + (r.note.empty() ? "" : " (" + r.note + ")") + " | " + join(conv(r.exact)) + " | " + err + " | " +
           g(r.peak) + " |" + (forced ? " " + g(r.lift, 3) + " |" : "") + " " + g(r.cpu_ms, 4) + " |\n";

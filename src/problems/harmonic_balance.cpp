@@ -153,8 +153,11 @@ void HarmonicBalance::equations(const VectorXd& x, VectorXd& R, Linearisation* l
     for (int i = 0; i < n_; ++i)
       if (be(i) != 0.0) R.segment(i * nc_, nc_) += be(i) * hf.F;
     if (!lin) continue;
-    const MatrixXd JZ = hf.Fz + ww * hf.Fv * D;
-    const VectorXd dFw = hf.Fw + hf.Fv * DZ + JZ * dZw;
+    // Velocity parts only for rate-dependent laws (Fv is zero otherwise: skip its products).
+    const bool rate = !hf.Fv.isZero(0.0);
+    const MatrixXd JZ = rate ? MatrixXd(hf.Fz + ww * hf.Fv * D) : hf.Fz;
+    const VectorXd dFw = rate ? VectorXd(hf.Fw + hf.Fv * DZ + JZ * dZw) : VectorXd(hf.Fw + JZ * dZw);
+    const MatrixXd JZD = mt.d[e].isZero(0.0) ? MatrixXd() : MatrixXd(JZ * D);
     for (int i = 0; i < n_; ++i) {
       if (be(i) == 0.0) continue;
       lin->Jw.segment(i * nc_, nc_) += be(i) * dFw;
@@ -162,10 +165,13 @@ void HarmonicBalance::equations(const VectorXd& x, VectorXd& R, Linearisation* l
       for (int j = 0; j < n_; ++j) {
         const double c = mt.c[e](j), d = mt.d[e](j);
         if (c == 0.0 && d == 0.0) continue;
-        blk(lin->JQ, i, j) += be(i) * (c * JZ + ww * d * JZ * D);
+        if (c != 0.0) blk(lin->JQ, i, j) += (be(i) * c) * JZ;
+        if (d != 0.0) blk(lin->JQ, i, j) += (be(i) * ww * d) * JZD;
         if (!hill) continue;
         // Hill: y = e^{lambda t} p(t) gives lambda (Fz d + Fv (c + 2 w d D)) and lambda^2 Fv d.
-        blk(lin->C2, i, j) += be(i) * (d * hf.Fz + hf.Fv * (c * I + 2.0 * ww * d * D));
+        if (d != 0.0) blk(lin->C2, i, j) += (be(i) * d) * hf.Fz;
+        if (!rate) continue;
+        blk(lin->C2, i, j) += be(i) * (hf.Fv * (c * I + 2.0 * ww * d * D));
         if (d != 0.0) blk(lin->M2, i, j) += be(i) * d * hf.Fv;
       }
     }
