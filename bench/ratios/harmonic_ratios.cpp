@@ -2,8 +2,9 @@
 // 1. Forced Duffing (m = 1, c = 0.1, k = 1, beta = 0.1, F = 0.5) at H = 7: the branch with both
 //    folds, CPU per point and per Newton step against the floor (one dense LU of the extended
 //    system), without and with Hill stability at every point.
-// 2. AFT transforms: precomputed real DFT matrices against Eigen's FFT module, per element call.
-// 3. Wheelset (Table 2-1) hunting loci per H: the nonlinear critical speed against the exact
+// 2. The rock-and-roll half-car at H = 2 (target 50 ms).
+// 3. AFT transforms: precomputed real DFT matrices against Eigen's FFT module, per element call.
+// 4. Wheelset (Table 2-1) hunting loci per H: the nonlinear critical speed against the exact
 //    periodic orbits' fold (validation/REPORT.md), and the CPU per locus.
 #include <cstdio>
 #include <ctime>
@@ -66,6 +67,38 @@ void duffing(bool hill) {
               b.newton_total, 1e3 * ms / b.newton_total, 1e3 * jac, hb.dim(), hb.dim(), 1e3 * lu, sink == 0.12345 ? "" : "");
 }
 
+// The rock-and-roll half-car at H = 2 (the seed's choice), h0 = 0.5 in: one branch with both
+// jumps, without and with Hill stability (target: 50 ms).
+void halfcar() {
+  analysis::ForcedCase fc = analysis::load_forced_case(path("rock_and_roll_halfcar.ini"), {"forced.amplitude=0.0088495575"});
+  fc.options.quiet = true;
+  fc.options.harmonics = problems::HarmonicSetup{2, 0, false};
+  model::VectorXcd shape(1);
+  shape(0) = 1.0;
+  problems::HarmonicBalance hb(fc.model, shape, problems::Sweep::frequency, fc.options.amplitudes.front(), *fc.options.harmonics);
+  const problems::HillStability st(hb);
+  problems::ForcedResponse fr(fc.model, shape, problems::Sweep::frequency, fc.options.amplitudes.front());
+  const double w0 = fc.options.w_min;
+  const core::VectorXd x0 = hb.lift(fr.linear_response(w0, fc.options.amplitudes.front()), w0, w0);
+  for (bool hill : {false, true}) {
+    core::Options co = fc.options.steps;
+    co.monitors = {core::fold_monitor(hb.ifree(), "frequency"),
+                   core::bound_monitor(hb.ifree(), fc.options.w_min, fc.options.w_max, "frequency")};
+    if (hill) co.stability = &st, co.monitors.push_back(core::stability_monitor());
+    core::VectorXd dir = core::VectorXd::Zero(hb.dim());
+    dir(hb.ifree()) = 1.0;
+    core::Branch b;
+    const double ms = cpu_ms(3, [&] {
+      hb.set_reference(x0);
+      b = core::trace(hb, x0, dir, co, hb.ifree());
+    });
+    int folds = 0;
+    for (const auto& sp : b.specials) folds += sp.kind == core::SpecialKind::fold;
+    std::printf("half-car H = 2, N = %d%s: %zu points, %d folds, %.1f ms CPU (target 50 ms), %.1f us/point\n",
+                hb.setup().samples, hill ? ", Hill stability" : "", b.points.size(), folds, ms, 1e3 * ms / b.points.size());
+  }
+}
+
 void transforms() {
   for (int N : {32, 512}) {
     const int H = 7;
@@ -108,6 +141,7 @@ void wheelset() {
 int main() {
   duffing(false);
   duffing(true);
+  halfcar();
   transforms();
   wheelset();
 }
