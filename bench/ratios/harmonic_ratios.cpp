@@ -31,6 +31,29 @@ double cpu_ms(int repeats, F&& f) {
 
 std::string path(const char* c) { return std::string(DFCONT_SOURCE_DIR) + "/cases/" + c; }
 
+// One frequency branch from x0 over [lo, hi] with fold detection (and Hill stability when asked):
+// the branch, its fold count and the best CPU time of `repeats` runs.
+struct Timed {
+  core::Branch b;
+  int folds = 0;
+  double ms = 0.0;
+};
+Timed timed_branch(problems::HarmonicBalance& hb, const core::VectorXd& x0, core::Options co, double lo, double hi,
+                   bool hill, int repeats) {
+  const problems::HillStability st(hb);
+  co.monitors = {core::fold_monitor(hb.ifree(), "frequency"), core::bound_monitor(hb.ifree(), lo, hi, "frequency")};
+  if (hill) co.stability = &st, co.monitors.push_back(core::stability_monitor());
+  core::VectorXd dir = core::VectorXd::Zero(hb.dim());
+  dir(hb.ifree()) = 1.0;
+  Timed t;
+  t.ms = cpu_ms(repeats, [&] {
+    hb.set_reference(x0);
+    t.b = core::trace(hb, x0, dir, co, hb.ifree());
+  });
+  for (const auto& sp : t.b.specials) t.folds += sp.kind == core::SpecialKind::fold;
+  return t;
+}
+
 void duffing(bool hill) {
   analysis::ForcedCase fc = analysis::load_forced_case(path("duffing_hardening.ini"));
   model::VectorXcd shape(1);
@@ -38,21 +61,12 @@ void duffing(bool hill) {
   problems::HarmonicSetup s;
   s.harmonics = 7;
   problems::HarmonicBalance hb(fc.model, shape, problems::Sweep::frequency, 0.5, s);
-  const problems::HillStability st(hb);
   problems::ForcedResponse fr(fc.model, shape, problems::Sweep::frequency, 0.5);
   const core::VectorXd x0 = hb.lift(fr.linear_response(0.2, 0.5), 0.2, 0.2);
-  core::Options co = fc.options.steps;
-  co.monitors = {core::fold_monitor(hb.ifree(), "frequency"), core::bound_monitor(hb.ifree(), 0.2, 3.0, "frequency")};
-  if (hill) co.stability = &st, co.monitors.push_back(core::stability_monitor());
-  core::VectorXd dir = core::VectorXd::Zero(hb.dim());
-  dir(hb.ifree()) = 1.0;
-  core::Branch b;
-  const double ms = cpu_ms(5, [&] {
-    hb.set_reference(x0);
-    b = core::trace(hb, x0, dir, co, hb.ifree());
-  });
-  int folds = 0;
-  for (const auto& sp : b.specials) folds += sp.kind == core::SpecialKind::fold;
+  const Timed t = timed_branch(hb, x0, fc.options.steps, 0.2, 3.0, hill, 5);
+  const core::Branch& b = t.b;
+  const int folds = t.folds;
+  const double ms = t.ms;
   // Floor: one dense LU of the extended (m x m) system per Newton step.
   core::MatrixXd A = core::MatrixXd::Random(hb.dim(), hb.dim());
   double sink = 0.0;
@@ -76,26 +90,14 @@ void halfcar() {
   model::VectorXcd shape(1);
   shape(0) = 1.0;
   problems::HarmonicBalance hb(fc.model, shape, problems::Sweep::frequency, fc.options.amplitudes.front(), *fc.options.harmonics);
-  const problems::HillStability st(hb);
   problems::ForcedResponse fr(fc.model, shape, problems::Sweep::frequency, fc.options.amplitudes.front());
   const double w0 = fc.options.w_min;
   const core::VectorXd x0 = hb.lift(fr.linear_response(w0, fc.options.amplitudes.front()), w0, w0);
   for (bool hill : {false, true}) {
-    core::Options co = fc.options.steps;
-    co.monitors = {core::fold_monitor(hb.ifree(), "frequency"),
-                   core::bound_monitor(hb.ifree(), fc.options.w_min, fc.options.w_max, "frequency")};
-    if (hill) co.stability = &st, co.monitors.push_back(core::stability_monitor());
-    core::VectorXd dir = core::VectorXd::Zero(hb.dim());
-    dir(hb.ifree()) = 1.0;
-    core::Branch b;
-    const double ms = cpu_ms(3, [&] {
-      hb.set_reference(x0);
-      b = core::trace(hb, x0, dir, co, hb.ifree());
-    });
-    int folds = 0;
-    for (const auto& sp : b.specials) folds += sp.kind == core::SpecialKind::fold;
+    const Timed t = timed_branch(hb, x0, fc.options.steps, fc.options.w_min, fc.options.w_max, hill, 3);
     std::printf("half-car H = 2, N = %d%s: %zu points, %d folds, %.1f ms CPU (target 50 ms), %.1f us/point\n",
-                hb.setup().samples, hill ? ", Hill stability" : "", b.points.size(), folds, ms, 1e3 * ms / b.points.size());
+                hb.setup().samples, hill ? ", Hill stability" : "", t.b.points.size(), t.folds, t.ms,
+                1e3 * t.ms / t.b.points.size());
   }
 }
 

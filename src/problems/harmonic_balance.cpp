@@ -44,14 +44,16 @@ HarmonicSetup checked(HarmonicSetup s, const model::Model& m) {
 }  // namespace
 
 HarmonicBalance::HarmonicBalance(const model::Model& m, int ref, HarmonicSetup s)
-    : m_(m), kind_(Kind::limit_cycle), setup_(checked(s, m)), basis_(setup_.harmonics, setup_.samples), n_(m.n()),
+    : m_(m), kind_(Kind::limit_cycle), setup_(checked(s, m)), basis_(setup_.harmonics, setup_.samples),
+      fine_(setup_.harmonics, std::max(512, 2 * setup_.harmonics + 1)), n_(m.n()),
       nc_(basis_.size()), ref_(ref) {
   if (ref < 0 || ref >= n_) throw Error("harmonic balance: reference DOF " + std::to_string(ref) + " is not a DOF of model '" + m.name() + "'");
   init();
 }
 
 HarmonicBalance::HarmonicBalance(const model::Model& m, VectorXcd shape, Sweep sweep, double fixed, HarmonicSetup s)
-    : m_(m), kind_(Kind::forced), setup_(checked(s, m)), basis_(setup_.harmonics, setup_.samples), n_(m.n()),
+    : m_(m), kind_(Kind::forced), setup_(checked(s, m)), basis_(setup_.harmonics, setup_.samples),
+      fine_(setup_.harmonics, std::max(512, 2 * setup_.harmonics + 1)), n_(m.n()),
       nc_(basis_.size()), shape_(std::move(shape)), sweep_(sweep), fixed_(fixed) {
   if (shape_.size() != m.ni())
     throw Error("harmonic balance: " + std::to_string(shape_.size()) + " input weights for " + std::to_string(m.ni()) + " model inputs");
@@ -375,8 +377,7 @@ void HarmonicBalance::record(const VectorXd& x, std::vector<double>& row) const 
   const double ww = w(x);
   if (kind_ == Kind::limit_cycle) row = {x(ip()), amp(ref_, 1), ww / (2.0 * kPi), ww};
   else row = {ww, ww / (2.0 * kPi), AR(x), amp(ref_, 1)};
-  const int S = 512;
-  const numerics::FourierBasis fine(basis_.harmonics(), std::max(S, nc_));
+  const numerics::FourierBasis& fine = fine_;
   for (int j = 0; j < n_; ++j) {
     row.push_back(amp(j, 1));
     row.push_back(std::atan2(-x(iq(j, 2)), x(iq(j, 1))) * 180.0 / kPi);

@@ -125,6 +125,7 @@ class HarmonicBalance : public core::Problem {
   Kind kind_;
   HarmonicSetup setup_;
   numerics::FourierBasis basis_;
+  numerics::FourierBasis fine_;  // 512+ samples per period for the recorded peaks and lift fractions
   int n_, nc_, ref_ = 0;
   VectorXcd shape_;
   Sweep sweep_ = Sweep::frequency;
