@@ -30,6 +30,10 @@ pkg_check_modules(IPOPT QUIET IMPORTED_TARGET ipopt)
 if(NOT IPOPT_FOUND)
   message(FATAL_ERROR "dfcont needs Ipopt: install the Debian package 'coinor-libipopt-dev'")
 endif()
+pkg_check_modules(MUPARSER QUIET IMPORTED_TARGET muparser)
+if(NOT MUPARSER_FOUND)
+  message(FATAL_ERROR "dfcont needs muParser: install the Debian package 'libmuparser-dev'")
+endif()
 
 set(DFCONT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
@@ -57,7 +61,7 @@ target_compile_definitions(dfcont PUBLIC DFCONT_VERSION="${PROJECT_VERSION}"
   DFCONT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(dfcont PUBLIC Eigen3::Eigen Boost::program_options
   SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
-  SUNDIALS::sunlinsoldense_shared PkgConfig::IPOPT)
+  SUNDIALS::sunlinsoldense_shared PkgConfig::IPOPT PkgConfig::MUPARSER)
 
 add_executable(dfcont_cli src/cli/main.cpp)
 set_target_properties(dfcont_cli PROPERTIES OUTPUT_NAME dfcont)

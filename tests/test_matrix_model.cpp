@@ -18,13 +18,8 @@ void expect_affine(const std::string& text, double c0, double cp, double cinv) {
 }
 
 // A one-DOF matrix model from overrides only (no file).
-model::Model one_dof(std::vector<std::string> extra) {
-  std::vector<std::string> sets = {"model.type=matrix", "model.V=10", "matrix.dofs=y", "matrix.M=1"};
-  sets.insert(sets.end(), extra.begin(), extra.end());
-  io::CaseConfig cfg("", sets);
-  auto m = models::build_model(cfg);
-  cfg.finish();
-  return m;
+model::Model one_dof(const std::vector<std::string>& extra) {
+  return test::model_from_sets({"model.type=matrix", "model.V=10", "matrix.dofs=y", "matrix.M=1"}, extra);
 }
 }  // namespace
 

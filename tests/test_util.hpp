@@ -17,8 +17,18 @@
 #include "dfcont/core/branch_record.hpp"
 #include "dfcont/elements/catalog.hpp"
 #include "dfcont/error.hpp"
+#include "dfcont/models/builtin_models.hpp"
 
 namespace dfcont::test {
+
+// A model from case keys given as overrides only (no file): `base` then `extra`, all keys used.
+inline model::Model model_from_sets(std::vector<std::string> base, const std::vector<std::string>& extra) {
+  base.insert(base.end(), extra.begin(), extra.end());
+  io::CaseConfig cfg("", base);
+  auto m = models::build_model(cfg);
+  cfg.finish();
+  return m;
+}
 
 // |a - b| <= rel * max(|a|, |b|, floor): relative error with an absolute floor for zeros.
 inline ::testing::AssertionResult near_rel(double a, double b, double rel, double floor = 1e-300) {

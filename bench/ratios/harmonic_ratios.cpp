@@ -8,6 +8,8 @@
 //    periodic orbits' fold (validation/REPORT.md), and the CPU per locus.
 #include <cstdio>
 #include <ctime>
+
+#include "timing.hpp"
 #include <unsupported/Eigen/FFT>
 
 #include "dfcont/analysis/forced.hpp"
@@ -18,16 +20,7 @@ using namespace dfcont;
 
 namespace {
 
-template <class F>
-double cpu_ms(int repeats, F&& f) {
-  double best = 1e300;
-  for (int i = 0; i < repeats; ++i) {
-    const std::clock_t t0 = std::clock();
-    f();
-    best = std::min(best, 1e3 * double(std::clock() - t0) / CLOCKS_PER_SEC);
-  }
-  return best;
-}
+using bench::cpu_ms;
 
 std::string path(const char* c) { return std::string(DFCONT_SOURCE_DIR) + "/cases/" + c; }
 

@@ -55,7 +55,7 @@ void require_section(const Case& c, const std::string& path, const std::string& 
 Case load_case(const std::string& path, const std::vector<std::string>& overrides) {
   io::CaseConfig cfg(path, overrides);
   Case c{models::build_model(cfg), std::nullopt, std::nullopt, std::nullopt, {}};
-  if (has_section(cfg, "hunting")) c.hunting = HuntingOptions::read(cfg, "hunting");
+  if (has_section(cfg, "hunting")) c.hunting = HuntingOptions::read(cfg, "hunting", c.model);
   if (has_section(cfg, "forced")) c.forced = ForcedOptions::read(cfg, c.model);
   if (has_section(cfg, "random")) c.random = RandomOptions::read(cfg, c.model);
   c.sim = SimSettings::read(cfg);

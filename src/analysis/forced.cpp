@@ -29,7 +29,7 @@ ForcedOptions ForcedOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   o.amplitudes = cfg.list(s + "amplitude");
   o.frequency = cfg.num(s + "frequency", 0.0);
   o.AR_max = cfg.num(s + "AR_max", 0.0);
-  o.output_dof = cfg.integer(s + "output_dof", 0);
+  o.output_dof = read_dof(cfg, s + "output_dof", m.dofs(), 0);
   o.shape = cfg.list(s + "shape", std::vector<double>(static_cast<std::size_t>(m.ni()), 1.0));
   o.steps = read_steps(cfg, "forced", o.steps);
   o.harmonics = read_harmonics(cfg, "forced");

@@ -19,7 +19,7 @@ namespace dfcont::analysis {
 using core::VectorXd;
 using problems::LimitCycle;
 
-HuntingOptions HuntingOptions::read(io::CaseConfig& cfg, const std::string& s) {
+HuntingOptions HuntingOptions::read(io::CaseConfig& cfg, const std::string& s, const model::Model& m) {
   HuntingOptions o;
   o.p_min = cfg.num(s + ".p_min");
   o.p_max = cfg.num(s + ".p_max");
@@ -27,7 +27,7 @@ HuntingOptions HuntingOptions::read(io::CaseConfig& cfg, const std::string& s) {
   o.A_min = cfg.num(s + ".A_min", o.A_min);
   o.A_start = cfg.list(s + ".A_start", std::vector<double>{});
   o.p_start = cfg.num(s + ".p_start", o.p_start);
-  o.ref_dof = cfg.integer(s + ".ref_dof", o.ref_dof);
+  o.ref_dof = read_dof(cfg, s + ".ref_dof", m.dofs(), o.ref_dof);
   o.steps = read_steps(cfg, s, o.steps);
   o.xi = cfg.num(s + ".xi", o.xi);
   o.harmonics = read_harmonics(cfg, s);

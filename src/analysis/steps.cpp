@@ -1,5 +1,11 @@
 #include "dfcont/analysis/steps.hpp"
 
+#include <algorithm>
+#include <cmath>
+
+#include "dfcont/error.hpp"
+#include "dfcont/io/text.hpp"
+
 namespace dfcont::analysis {
 
 core::Options read_steps(io::CaseConfig& cfg, const std::string& section, core::Options o) {
@@ -16,6 +22,18 @@ core::Options read_steps(io::CaseConfig& cfg, const std::string& section, core::
   cfg.require(o.max_points >= 2 && o.max_points <= core::Options::kMaxPoints, s + "max_points", o.max_points,
               "must be in [2, " + std::to_string(core::Options::kMaxPoints) + "]");
   return o;
+}
+
+int read_dof(io::CaseConfig& cfg, const std::string& key, const std::vector<std::string>& dofs, int def) {
+  const std::string t = cfg.text(key, std::to_string(def));
+  const auto it = std::find(dofs.begin(), dofs.end(), t);
+  if (it != dofs.end()) return static_cast<int>(it - dofs.begin());
+  double v = 0.0;
+  if (io::parse_double(t, v) && v == std::floor(v) && v >= 0 && v < static_cast<double>(dofs.size())) return static_cast<int>(v);
+  std::string list;
+  for (const auto& d : dofs) list += (list.empty() ? "" : ", ") + d;
+  throw Error(cfg.where() + ": key '" + key + "' = '" + io::shown(t) + "' is not a DOF (a name of " + list +
+              ", or its 0-based index)");
 }
 
 std::optional<problems::HarmonicSetup> read_harmonics(io::CaseConfig& cfg, const std::string& section) {

@@ -49,7 +49,9 @@ std::optional<CaseArgs> parse_case_args(const std::string& command, const std::v
   CaseArgs a;
   own.add_options()("help", "this text")("set", po::value(&a.sets)->composing(),
                                          "override a case key: section.key=value or key=value")(
-      "out", po::value(&a.out_dir), "output directory (default out/CASE)")("quiet", "no progress on stderr");
+      "out", po::value(&a.out_dir), "output directory (default out/CASE)")(
+      "parameter", po::value<std::string>(), "NAME: continue this base parameter of a vehicle model (sets model.parameter)")(
+      "quiet", "no progress on stderr");
   a.vm = parse_args(args, own, "case", a.case_path);
   if (a.vm.count("help")) {
     std::cout << own << "\n" << help_tail;
@@ -57,6 +59,7 @@ std::optional<CaseArgs> parse_case_args(const std::string& command, const std::v
   }
   if (a.case_path.empty()) throw Error("no CASE file given (see dfcont " + command + " --help)");
   a.quiet = a.vm.count("quiet") > 0;
+  if (a.vm.count("parameter")) a.sets.push_back("model.parameter=" + a.vm["parameter"].as<std::string>());
   if (a.out_dir.empty()) a.out_dir = default_out_dir(a.case_path);
   io::check_writable(a.out_dir);  // before the computation, not after it
   return a;

@@ -42,4 +42,10 @@ std::size_t control_byte(const std::string& s) {
   return 0;
 }
 
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
+}
+
 }  // namespace dfcont::io

@@ -7,6 +7,7 @@
 #include "dfcont/elements/catalog.hpp"
 #include "dfcont/error.hpp"
 #include "dfcont/models/matrix_model.hpp"
+#include "dfcont/models/vehicle_model.hpp"
 
 namespace dfcont::models {
 
@@ -199,6 +200,9 @@ const std::vector<ModelInfo>& model_catalog() {
       {"matrix", "any vehicle written in the case file: M, C, K entries affine in the parameter and 1/parameter, "
                  "element list with input vectors c, d and output vector b",
        "2-15..2-37 (general form)"},
+      {"vehicle", "any vehicle as named parameters (expressions), bodies, masses, connections by lever arms and "
+                  "wheelset contacts; assembled by virtual work",
+       "2-15..2-37, Figure 2-21"},
   };
   return list;
 }
@@ -211,6 +215,7 @@ model::Model build_model(io::CaseConfig& cfg) {
     for (const auto& i : model_catalog()) list += (list.empty() ? "" : ", ") + i.type;
     throw Error(cfg.where() + ": key 'model.type' = '" + type + "' is not a model (known: " + list + ")");
   }
+  if (type == "vehicle") return vehicle_model(cfg);
   Source src;
   Model m = [&] {
     if (type == "matrix") return matrix_model(cfg);

@@ -18,11 +18,7 @@ using model::Affine;
 
 namespace {
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t");
-  if (b == std::string::npos) return "";
-  return s.substr(b, s.find_last_not_of(" \t") - b + 1);
-}
+using io::trim;
 
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;
@@ -173,18 +169,9 @@ model::ElementTerm read_element(io::CaseConfig& cfg, const std::string& section,
     keys["file"] = elements::resolve_data_path(keys["file"], cfg.dir());
     files.push_back(keys["file"]);
   }
-  // A physical number of an element is never taken from the catalog's default value in a
-  // case file (K = 1, delta = 1 for a deadband would be a silent wrong model). Numbers whose
-  // default is the neutral value (a scale of 1, no clearance or preload) and the seed's optional
-  // auxiliary slope may be left out.
-  static const std::set<std::string> neutral = {"scale", "clearance", "preload", "Kbar"};
-  try {
-    for (const auto& spec : elements::element_info(kind).params)
-      if (spec.domain != elements::Domain::text && !neutral.count(spec.name) && !keys.count(spec.name))
-        throw Error("missing key '" + spec.name + "' (" + spec.help + "); element parameters are not defaulted in a case file");
-  } catch (const Error& e) {
-    throw Error(where + ": " + e.what());
-  }
+  std::set<std::string> given;
+  for (const auto& [k, v] : keys) given.insert(k);
+  require_element_keys(kind, given, where);
   try {
     t.element = elements::make_element(kind, name, keys);
   } catch (const Error& e) {
@@ -194,6 +181,21 @@ model::ElementTerm read_element(io::CaseConfig& cfg, const std::string& section,
 }
 
 }  // namespace
+
+// A physical number of an element is never taken from the catalog's default value in a case
+// file (K = 1, delta = 1 for a deadband would be a silent wrong model). Numbers whose default is
+// the neutral value (a scale of 1, no clearance or preload) and the seed's optional auxiliary
+// slope may be left out.
+void require_element_keys(const std::string& kind, const std::set<std::string>& given, const std::string& where) {
+  static const std::set<std::string> neutral = {"scale", "clearance", "preload", "Kbar"};
+  try {
+    for (const auto& spec : elements::element_info(kind).params)
+      if (spec.domain != elements::Domain::text && !neutral.count(spec.name) && !given.count(spec.name))
+        throw Error("missing key '" + spec.name + "' (" + spec.help + "); element parameters are not defaulted in a case file");
+  } catch (const Error& e) {
+    throw Error(where + ": " + e.what());
+  }
+}
 
 Affine parse_affine(const std::string& text, const std::string& parameter, const std::string& where) {
   return AffineReader(text, parameter, where).read();

@@ -27,7 +27,7 @@ struct HuntingOptions {
   // Set: harmonic balance with a bias and H harmonics and Hill stability, started from the DF locus.
   std::optional<problems::HarmonicSetup> harmonics;
   bool quiet = false;
-  static HuntingOptions read(io::CaseConfig& cfg, const std::string& section);
+  static HuntingOptions read(io::CaseConfig& cfg, const std::string& section, const model::Model& m);
 };
 
 // A hunting locus as a branch record: columns PARAMETER, amplitude, frequency_hz, omega,

@@ -18,5 +18,7 @@ core::Options read_steps(io::CaseConfig& cfg, const std::string& section, core::
 // harmonic balance with H harmonics and a bias) and SECTION.samples (AFT samples N; 0: the default
 // for the model's laws). Empty when harmonics = 0.
 std::optional<problems::HarmonicSetup> read_harmonics(io::CaseConfig& cfg, const std::string& section);
+// A DOF given by name or by 0-based index; anything else is an error naming the key and the DOFs.
+int read_dof(io::CaseConfig& cfg, const std::string& key, const std::vector<std::string>& dofs, int def);
 
 }  // namespace dfcont::analysis

@@ -12,5 +12,7 @@ bool parse_double(const std::string& s, double& out);
 std::string shown(const std::string& s);
 // Position (1-based) of the first control byte (below 0x20 but tab, or 0x7f), 0 when none.
 std::size_t control_byte(const std::string& s);
+// `s` without leading and trailing spaces, tabs and carriage returns.
+std::string trim(const std::string& s);
 
 }  // namespace dfcont::io

@@ -1,0 +1,226 @@
+#include "dfcont/models/expressions.hpp"
+
+#include <muParser.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <set>
+
+#include "dfcont/error.hpp"
+#include "dfcont/io/text.hpp"
+
+namespace dfcont::models {
+
+namespace {
+using io::trim;
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+bool is_number(const std::string& t) {
+  if (t.empty()) return false;
+  char* end = nullptr;
+  std::strtod(t.c_str(), &end);
+  return end == t.c_str() + t.size();
+}
+}  // namespace
+
+KeyLocator::KeyLocator(const std::string& path) : path_(path) {
+  std::ifstream in(path);
+  std::string line, section;
+  for (int no = 1; std::getline(in, line); ++no) {
+    const std::string t = trim(line);
+    if (t.empty() || t[0] == '#' || t[0] == ';') continue;
+    if (t[0] == '[') {
+      section = trim(t.substr(1, t.find(']') == std::string::npos ? std::string::npos : t.find(']') - 1));
+      continue;
+    }
+    const auto eq = t.find('=');
+    if (eq == std::string::npos) continue;
+    const auto hash = t.find('#', eq);
+    const std::string comment = hash == std::string::npos ? "" : trim(t.substr(hash + 1));
+    lines_[(section.empty() ? "" : section + ".") + trim(t.substr(0, eq))] = {no, comment};
+  }
+}
+
+std::string KeyLocator::where(const std::string& key) const {
+  const auto it = lines_.find(key);
+  if (it == lines_.end()) return "command line: key '" + key + "'";
+  return "case file " + path_ + " line " + std::to_string(it->second.first) + ": key '" + key + "'";
+}
+
+std::string KeyLocator::comment(const std::string& key) const {
+  const auto it = lines_.find(key);
+  return it == lines_.end() ? "" : it->second.second;
+}
+
+void SymbolTable::declare(const std::string& name, const std::string& kind, const std::string& where) {
+  const bool word = !name.empty() && (std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_') &&
+                    std::all_of(name.begin(), name.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+  if (!word) throw Error(where + ": the name '" + io::shown(name) + "' is not a name (letters, digits and '_', starting with a letter)");
+  if (slots_.count(name))
+    throw Error(where + ": the name '" + name + "' is already a " + kinds_.at(name) + " of this model");
+  slots_[name] = 0.0;
+  kinds_[name] = kind;
+}
+
+double& SymbolTable::slot(const std::string& name) { return slots_.at(name); }
+const std::string& SymbolTable::kind(const std::string& name) const { return kinds_.at(name); }
+
+std::string SymbolTable::names(const std::string& kind) const {
+  std::string out;
+  for (const auto& [n, k] : kinds_)
+    if (k == kind) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+std::string SymbolTable::closest(const std::string& name) const {
+  std::string best;
+  std::size_t d = std::max<std::size_t>(2, name.size() / 3) + 1;
+  for (const auto& [n, k] : kinds_) {
+    const std::size_t e = edit_distance(name, n);
+    if (e < d) d = e, best = n;
+  }
+  return best;
+}
+
+struct Expression::Impl {
+  mu::Parser parser;
+};
+
+Expression::Expression(SymbolTable& table, const std::string& text, const std::string& where)
+    : impl_(std::make_unique<Impl>()), text_(text), where_(where) {
+  auto fail = [&](const std::string& why) { throw Error(where + " = '" + io::shown(text) + "' " + why); };
+  if (trim(text).empty()) fail("is empty");
+  try {
+    impl_->parser.SetExpr(text);
+    std::vector<std::string> used;  // copied: DefineVar resets the parser's map
+    for (const auto& kv : impl_->parser.GetUsedVar()) used.push_back(kv.first);
+    for (const auto& name : used) {
+      if (!table.has(name)) {
+        const std::string near = table.closest(name);
+        fail("uses '" + name + "', which is not defined" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+      }
+      impl_->parser.DefineVar(name, &table.slot(name));
+      uses_.push_back(name);
+    }
+    impl_->parser.Eval();  // full syntax check now, not at first use
+  } catch (const mu::Parser::exception_type& e) {
+    fail("is not an expression: " + e.GetMsg());
+  }
+}
+
+Expression::~Expression() = default;
+
+double Expression::value() const {
+  double v = 0.0;
+  try {
+    v = impl_->parser.Eval();
+  } catch (const mu::Parser::exception_type& e) {
+    throw Error(where_ + " = '" + io::shown(text_) + "': " + e.GetMsg());
+  }
+  if (!std::isfinite(v))
+    throw Error(where_ + " = '" + io::shown(text_) + "' is not finite (" + fmt(v) + ": a division by zero or a domain error)");
+  return v;
+}
+
+ParameterTable::ParameterTable(io::CaseConfig& cfg, const KeyLocator& keys, SymbolTable& table) {
+  const auto given = cfg.take_section("parameters");
+  std::map<std::string, std::string> texts;
+  for (const auto& [name, text] : given) {
+    const std::string where = keys.where("parameters." + name);
+    table.declare(name, "parameter", where);
+    const std::string t = trim(text);
+    if (is_number(t)) {
+      const double v = std::strtod(t.c_str(), nullptr);
+      if (!std::isfinite(v)) throw Error(where + " = '" + io::shown(t) + "' is not finite");
+      const std::string comment = keys.comment("parameters." + name);
+      const std::string unit = comment.substr(0, comment.find_first_of(",;"));
+      base_.add({name, v, trim(unit), comment});
+      table.slot(name) = v;
+    } else {
+      texts[name] = t;
+    }
+  }
+  // Compile every derived parameter, then order them so each follows what it reads.
+  std::map<std::string, std::unique_ptr<Expression>> compiled;
+  for (const auto& [name, t] : texts)
+    compiled[name] = std::make_unique<Expression>(table, t, keys.where("parameters." + name));
+  std::set<std::string> done, active;
+  std::function<void(const std::string&)> visit = [&](const std::string& name) {
+    if (done.count(name) || !compiled.count(name)) return;
+    if (active.count(name)) {
+      const Expression& e = *compiled.at(name);
+      throw Error(e.where() + " = '" + io::shown(e.text()) + "' depends on itself (a cycle through '" + name + "')");
+    }
+    active.insert(name);
+    for (const auto& u : compiled.at(name)->uses()) {
+      if (table.kind(u) != "parameter")
+        throw Error(compiled.at(name)->where() + " = '" + io::shown(compiled.at(name)->text()) + "' uses the " +
+                    table.kind(u) + " '" + u + "' (a parameter is made of parameters only)");
+      visit(u);
+    }
+    active.erase(name);
+    done.insert(name);
+    derived_.emplace_back(name, std::move(compiled.at(name)));
+  };
+  for (const auto& [name, t] : texts) visit(name);
+}
+
+void ParameterTable::evaluate(const core::ParameterSet& values, SymbolTable& table) const {
+  for (const auto& p : base_.all()) table.slot(p.name) = values.get(p.name);
+  for (const auto& [name, e] : derived_) table.slot(name) = e->value();
+}
+
+std::vector<double> combination(const Expression& e, SymbolTable& table, const std::vector<std::string>& dofs,
+                                std::vector<std::string> inputs, std::vector<double>* input_part) {
+  auto fail = [&](const std::string& why) { throw Error(e.where() + " = '" + io::shown(e.text()) + "' " + why); };
+  if (!input_part) inputs = {};
+  std::vector<std::string> all = dofs;
+  all.insert(all.end(), inputs.begin(), inputs.end());
+  for (const auto& u : e.uses())
+    if (table.kind(u) != "parameter" && std::find(all.begin(), all.end(), u) == all.end())
+      fail("uses the " + table.kind(u) + " '" + u + "', which cannot enter here");
+  for (const auto& s : all) table.slot(s) = 0.0;
+  if (std::abs(e.value()) > 0.0) fail("has a constant term (" + fmt(e.value()) + "): it must be a linear combination of DOFs");
+  std::vector<double> coef(all.size());
+  double scale = 0.0;
+  for (std::size_t j = 0; j < all.size(); ++j) {
+    table.slot(all[j]) = 1.0;
+    coef[j] = e.value();
+    table.slot(all[j]) = 0.0;
+    scale = std::max(scale, std::abs(coef[j]));
+  }
+  // Linear: the value at a generic point equals the combination of the coefficients.
+  double expect = 0.0;
+  for (std::size_t j = 0; j < all.size(); ++j) {
+    const double r = 0.5 + 0.37 * static_cast<double>(j + 1);
+    table.slot(all[j]) = r;
+    expect += coef[j] * r;
+  }
+  const double got = e.value();
+  for (const auto& s : all) table.slot(s) = 0.0;
+  if (std::abs(got - expect) > 1e-9 * (scale * static_cast<double>(all.size()) + 1e-300))
+    fail("is not linear in the DOFs and inputs (a product, power or function of them)");
+  if (scale == 0.0) fail("is zero for every DOF: the combination names no DOF or input with a nonzero coefficient");
+  if (input_part) input_part->assign(coef.begin() + static_cast<long>(dofs.size()), coef.end());
+  coef.resize(dofs.size());
+  return coef;
+}
+
+}  // namespace dfcont::models

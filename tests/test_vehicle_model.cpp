@@ -1,0 +1,152 @@
+// The vehicle language: parameters and expressions (muParser), bodies, masses, connections by
+// lever arms and wheelset contacts, assembled by virtual work. Checked against the built-in
+// C++ wheelset (seed 2-15/2-16), against the inertia coefficients of the seed's freight-car
+// equations 2-26, 2-27, 2-31..2-33, and for every kind of bad input.
+#include <cmath>
+#include <fstream>
+
+#include "dfcont/analysis/case.hpp"
+#include "dfcont/analysis/hunting.hpp"
+#include "dfcont/models/builtin_models.hpp"
+#include "test_util.hpp"
+
+using namespace dfcont;
+
+namespace {
+std::string case_path(const std::string& name) { return std::string(DFCONT_SOURCE_DIR) + "/cases/" + name; }
+
+double rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).norm() / std::max(b.norm(), 1e-300); }
+
+// A one-body vehicle from overrides only; `extra` adds or replaces keys.
+model::Model small(const std::vector<std::string>& extra) {
+  return test::model_from_sets({"model.type=vehicle", "parameters.V=10", "parameters.m=2", "parameters.k=50",
+                                "body.b.dofs=y", "body.b.mass=m", "connection.s.kind=linear", "connection.s.z=y",
+                                "connection.s.k=k"},
+                               extra);
+}
+}  // namespace
+
+TEST(VehicleModel, WheelsetIsTheBuiltInModel) {
+  // Independent source: the C++ model of seed 2-15/2-16 (models/builtin_models.cpp).
+  auto a = analysis::load_hunting_case(case_path("vehicle_wheelset.ini"));
+  auto b = analysis::load_hunting_case(case_path("wheelset_deadband.ini"));
+  ASSERT_EQ(a.model.elements.size(), b.model.elements.size());
+  for (double V : {40.0, 100.0, 131.0, 500.0}) {
+    const auto ma = a.model.at(V), mb = b.model.at(V);
+    EXPECT_LE(rel(ma.M, mb.M), 1e-12);
+    EXPECT_LE(rel(ma.C, mb.C), 1e-12);
+    EXPECT_LE(rel(ma.K, mb.K), 1e-12);
+    EXPECT_LE(rel(ma.Bu, mb.Bu), 1e-12);
+    for (std::size_t e = 0; e < mb.c.size(); ++e) {
+      EXPECT_LE(rel(ma.c[e], mb.c[e]), 1e-12);
+      EXPECT_LE(rel(ma.b[e], mb.b[e]), 1e-12);
+      EXPECT_LE(rel(ma.g[e], mb.g[e]), 1e-12);
+    }
+  }
+  a.options.quiet = b.options.quiet = true;
+  const auto ra = analysis::trace_hunting(a.model, a.options);
+  const auto rb = analysis::trace_hunting(b.model, b.options);
+  const auto fa = test::specials(ra, "V", {core::SpecialKind::fold}), fb = test::specials(rb, "V", {core::SpecialKind::fold});
+  ASSERT_EQ(fa.size(), fb.size());
+  ASSERT_FALSE(fa.empty());
+  for (std::size_t i = 0; i < fa.size(); ++i) EXPECT_TRUE(test::near_rel(fa[i].x, fb[i].x, 1e-12));
+}
+
+TEST(VehicleModel, DerivedParametersFollowTheirBase) {
+  // f33 = f11 (W/15000)^(2/3) (the example): changing W or f11 moves K and C by it.
+  auto m = small({"parameters.W=30000", "parameters.f11=3e6", "parameters.f33=f11 * (W / 15000)^(2/3)",
+                  "connection.creep.kind=linear", "connection.creep.zdot=y/V", "connection.creep.on=y", "connection.creep.k=f33"});
+  const double f33 = 3e6 * std::pow(2.0, 2.0 / 3.0);
+  EXPECT_TRUE(test::near_rel(m.at(10).C(0, 0), f33 / 10, 1e-14));
+  EXPECT_TRUE(test::near_rel(m.at(25).C(0, 0), f33 / 25, 1e-14));  // 1/V found by the assembly
+  const auto m2 = m.with("W", 15000);
+  EXPECT_TRUE(test::near_rel(m2.at(10).C(0, 0), 3e6 / 10, 1e-14));
+  const auto m3 = m.with("f11", 1e6);
+  EXPECT_TRUE(test::near_rel(m3.at(10).C(0, 0), 1e6 * std::pow(2.0, 2.0 / 3.0) / 10, 1e-14));
+  EXPECT_TRUE(test::throws_with([&] { (void)m.with("f33", 1.0); }, {"no parameter 'f33'"}));  // derived
+}
+
+TEST(VehicleModel, AnyBaseParameterIsTheContinuationParameter) {
+  // The wheelset with its creep coefficient f11 as the parameter: same matrices at f11 = 3e6.
+  auto a = analysis::load_hunting_case(case_path("vehicle_wheelset.ini"), {"model.parameter=f11"});
+  auto b = analysis::load_hunting_case(case_path("wheelset_deadband.ini"));
+  EXPECT_EQ(a.model.parameter(), "f11");
+  EXPECT_DOUBLE_EQ(a.model.parameter_value(), 3e6);
+  const auto ma = a.model.at(3e6), mb = b.model.at(100);
+  EXPECT_LE(rel(ma.C, mb.C), 1e-12);
+  EXPECT_LE(rel(ma.K, mb.K), 1e-12);
+  // C = 2 f11/V: d/df11 = 2/V = 0.02 (analytic derivative for the continuation core).
+  model::Matrices d;
+  a.model.dp(3e6, d);
+  EXPECT_TRUE(test::near_rel(d.C(0, 0), 0.02, 1e-12));
+  EXPECT_TRUE(test::near_rel(d.K(0, 1), -2.0, 1e-12));
+}
+
+TEST(VehicleModel, FreightCarInertiasAreSeedEquations) {
+  // Seed 2-26, 2-27 (truck yaw and warp), 2-31..2-33 (car body) with Table 2-3 (light car),
+  // L_T = 2.83 ft: the inertia coefficients as printed, from the kinematics by virtual work.
+  auto c = analysis::load_hunting_case(case_path("freight_car_light.ini"));
+  const auto m = c.model.at(100);
+  const double IW = 448.5, ISF = 77.6, LT = 2.83, MW = 76.6, d = 3.25, MF = 24, IB = 178.6, MC = 1102, MB = 36.1;
+  const double h2 = 2.99, LC = 16.9, ICY = 2.34e5, ICZ = 1.3e4, IBZ = 178.6;
+  auto at = [&](const char* r, const char* s) {
+    const auto& n = c.model.dofs();
+    return m.M(std::find(n.begin(), n.end(), r) - n.begin(), std::find(n.begin(), n.end(), s) - n.begin());
+  };
+  EXPECT_TRUE(test::near_rel(at("y_TF", "y_TF"), 2 * (MF + MW), 1e-14));                            // 2-25
+  EXPECT_TRUE(test::near_rel(at("psi_TF", "psi_TF"), 2 * IW + 2 * ISF + 2 * LT * LT * MW + 2 * d * d * MF + IB, 1e-14));
+  EXPECT_TRUE(test::near_rel(at("psi_TF", "psi_WF"), 2 * IW + 2 * d * d * MF + IB, 1e-14));        // 2-26
+  EXPECT_TRUE(test::near_rel(at("psi_WF", "psi_WF"), 2 * IW + 2 * d * d * MF + IB, 1e-14));        // 2-27
+  EXPECT_TRUE(test::near_rel(at("y_C", "y_C"), MC + 2 * MB, 1e-14));                                // 2-31
+  EXPECT_TRUE(test::near_rel(at("y_C", "phi_C"), 2 * h2 * MB, 1e-14));
+  EXPECT_TRUE(test::near_rel(at("psi_C", "psi_C"), ICY + 2 * LC * LC * MB, 1e-14));                 // 2-32
+  EXPECT_TRUE(test::near_rel(at("phi_C", "phi_C"), ICZ + 2 * IBZ + 2 * h2 * h2 * MB, 1e-14));       // 2-33
+  EXPECT_EQ(at("y_TF", "psi_TF"), 0.0);
+  EXPECT_EQ(at("y_C", "psi_C"), 0.0);
+  // 2-33's gravity term -h2 (m_C + 2 m_B) g phi_C is the only linear roll stiffness; the lateral
+  // suspension acts on y_T - (y_C + L_C psi_C + h2 phi_C) and pushes back along the same lever arms.
+  EXPECT_TRUE(test::near_rel(m.K(8, 8), -h2 * (MC + 2 * MB) * 32.2, 1e-14));
+  const auto& e = c.model.elements;
+  const auto lat = std::find_if(e.begin(), e.end(), [](const auto& t) { return t.element->label().find("lateral_front") != std::string::npos; });
+  ASSERT_NE(lat, e.end());
+  const Eigen::VectorXd expect = (Eigen::VectorXd(9) << 1, 0, 0, 0, 0, 0, -1, -LC, -h2).finished();
+  EXPECT_LE((m.c[lat - e.begin()] - expect).norm(), 1e-14);
+  EXPECT_LE((m.b[lat - e.begin()] - expect).norm(), 1e-14);
+}
+
+TEST(VehicleModel, FreightCarLinearCriticalSpeedNearTheSeed) {
+  // Seed section 4.3 / Figure 4-5 (new wheels, viscous damping): unstable limit cycles on a
+  // vertical line at 144 ft/s, i.e. the linear critical speed, about 12 rad/s. The
+  // reconstruction (L_T chosen, W from the masses) gives 140.2 ft/s at 11.8 rad/s: within 3 %.
+  auto c = analysis::load_hunting_case(case_path("freight_car_light.ini"));
+  const auto h = model::linear_hopf(c.model, 20, 400);
+  ASSERT_TRUE(h.found) << h.why;
+  EXPECT_TRUE(test::near_rel(h.p, 144.0, 0.03)) << h.p;
+  EXPECT_TRUE(test::near_rel(h.w, 12.0, 0.03)) << h.w;
+}
+
+TEST(VehicleModel, BadInputNamesFileKeyAndValue) {
+  using test::throws_with;
+  EXPECT_TRUE(throws_with([] { small({"parameters.a=b+1", "parameters.b=2*a"}); }, {"parameters.", "depends on itself"}));
+  EXPECT_TRUE(throws_with([] { small({"connection.s.k=kk"}); }, {"'kk'", "not defined", "did you mean 'k'"}));
+  EXPECT_TRUE(throws_with([] { small({"parameters.q=1/(m-2)"}); }, {"parameters.q", "not finite"}));
+  EXPECT_TRUE(throws_with([] { small({"connection.s.z=y*y"}); }, {"connection.s.z", "not linear"}));
+  EXPECT_TRUE(throws_with([] { small({"connection.s.z=y+1"}); }, {"constant term"}));
+  EXPECT_TRUE(throws_with([] { small({"connection.s.z=0*y"}); }, {"zero for every DOF"}));
+  EXPECT_TRUE(throws_with([] { small({"connection.s.z=yy"}); }, {"'yy'", "not defined", "did you mean 'y'"}));
+  EXPECT_TRUE(throws_with([] { small({"body.b.mass=-m"}); }, {"must be > 0"}));
+  EXPECT_TRUE(throws_with([] { small({"connection.s.k=k/V^2"}); }, {"K(y, y)", "not of the form"}));
+  EXPECT_TRUE(throws_with([] { small({"connection.f.kind=deadband", "connection.f.z=y", "connection.f.K=V", "connection.f.delta=1"}); },
+                          {"element 'f'", "change with V"}));
+  EXPECT_TRUE(throws_with([] { small({"connection.f.kind=deadband", "connection.f.z=y", "connection.f.K=1"}); }, {"missing key 'delta'"}));
+  EXPECT_TRUE(throws_with([] { small({"connection.f.kind=springy", "connection.f.z=y"}); }, {"springy"}));
+  EXPECT_TRUE(throws_with([] { small({"model.parameter=W"}); }, {"model.parameter", "not a base parameter"}));
+  EXPECT_TRUE(throws_with([] { small({"connection.s.frob=1"}); }, {"connection.s.frob", "unknown key"}));
+  EXPECT_TRUE(throws_with([] { small({"parameters.V=abc+"}); }, {"parameters.V", "not an expression"}));
+}
+
+TEST(VehicleModel, ErrorsGiveTheCaseFileLine) {
+  const std::string path = ::testing::TempDir() + "/vehicle_bad.ini";
+  std::ofstream(path) << "[model]\ntype = vehicle\n[parameters]\nV = 10\nm = 2\nk = 5*mm\n[body.b]\ndofs = y\nmass = m\n";
+  EXPECT_TRUE(test::throws_with([&] { analysis::load_case(path, {}); }, {path, "line 6", "parameters.k", "'mm'"}));
+}
