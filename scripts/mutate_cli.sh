@@ -34,6 +34,7 @@ for ((i = 0; i < runs; i++)); do
   elif grep -q '^\[forced\]' "$work/cases/$name"; then cmd=forced
   elif grep -q '^\[random\]' "$work/cases/$name"; then cmd=random
   else cmd=hunting; fi
+  rm -rf "$work/out"  # a fresh directory: dfcont refuses one another command line wrote
   timeout 60 "$bin" "$cmd" "$work/cases/$name" --quiet --out "$work/out" > /dev/null 2> "$work/err"
   rc=$?
   rcs[$rc]=$(( ${rcs[$rc]:-0} + 1 ))

@@ -5,6 +5,7 @@ cd "$(dirname "$0")/.."
 source scripts/deps.sh
 ensure_deps
 configure_and_build
-out=out/wheelset_deadband
-./build/dfcont hunting cases/wheelset_deadband.ini --out "$out"
+out=out/hunting/wheelset_deadband
+rm -rf "$out"  # set-up reruns start clean
+./build/dfcont hunting cases/wheelset_deadband.ini
 echo "dfcont: default case done; results in $out/branch.csv and $out/summary.json, plot in $out/locus.svg"

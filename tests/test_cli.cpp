@@ -22,6 +22,21 @@ TEST(Cli, HelpAndVersion) {
   std::string err;
   EXPECT_EQ(run("nosuch", &err), 2);
   EXPECT_NE(err.find("unknown command 'nosuch'"), std::string::npos);
+  EXPECT_EQ(run("huntin", &err), 2);
+  EXPECT_NE(err.find("did you mean 'hunting'?"), std::string::npos) << err;
+}
+
+TEST(Cli, MisspellingsGetSuggestionsAndAbbreviationsAreRejected) {
+  const std::string c = std::string(DFCONT_SOURCE_DIR) + "/cases/wheelset_deadband.ini";
+  std::string err;
+  EXPECT_EQ(run("hunting " + c + " --ipop", &err), 2);  // not silently --ipopt
+  EXPECT_NE(err.find("unknown option '--ipop' (did you mean '--ipopt'?)"), std::string::npos) << err;
+  EXPECT_EQ(run("hunting " + c + " --qiet", &err), 2);
+  EXPECT_NE(err.find("did you mean '--quiet'?"), std::string::npos) << err;
+  EXPECT_EQ(run("hunting " + c + " --set hunting.p_mx=300", &err), 2);  // a key the reader asks for
+  EXPECT_NE(err.find("did you mean 'hunting.p_max'?"), std::string::npos) << err;
+  EXPECT_EQ(run("hunting " + c + " --set A_strat=0.01", &err), 2);
+  EXPECT_NE(err.find("did you mean 'A_start'?"), std::string::npos) << err;
 }
 
 TEST(Cli, DfWritesCsvAndSvgForEveryElement) {
@@ -130,15 +145,21 @@ TEST(Cli, ForcedWritesBranchSummaryPlotAndFoldCurve) {
   const auto t = dfcont::io::read_table((out / "branch.csv").string(), {"label"});
   EXPECT_GT(t.column("omega").size(), 100u);
   EXPECT_GT(fs::file_size(out / "response.svg"), 2000u);
-  ASSERT_EQ(run("forced " + c + " --two-parameter --quiet --out " + out.string()), 0);
-  EXPECT_GT(dfcont::io::read_table((out / "folds.csv").string(), {"label"}).column("omega").size(), 20u);
+  // Another command line never replaces these results: it is refused, and writes elsewhere.
+  std::string refused;
+  EXPECT_EQ(run("forced " + c + " --two-parameter --quiet --out " + out.string(), &refused), 2);
+  EXPECT_NE(refused.find("holds the results of 'dfcont forced " + c), std::string::npos) << refused;
+  EXPECT_TRUE(fs::exists(out / "response.svg"));
+  const fs::path folds = out / "folds";
+  ASSERT_EQ(run("forced " + c + " --two-parameter --quiet --out " + folds.string()), 0);
+  EXPECT_GT(dfcont::io::read_table((folds / "folds.csv").string(), {"label"}).column("omega").size(), 20u);
   {
-    std::ifstream fj(out / "summary.json");
+    std::ifstream fj(folds / "summary.json");
     std::stringstream fs2;
     fs2 << fj.rdbuf();
     EXPECT_NE(fs2.str().find("\"cusp_frequency\""), std::string::npos);
   }
-  EXPECT_GT(fs::file_size(out / "folds.svg"), 1000u);
+  EXPECT_GT(fs::file_size(folds / "folds.svg"), 1000u);
   std::string err;
   EXPECT_EQ(run("forced " + c + " --sweep sideways", &err), 2);
   EXPECT_NE(err.find("sideways"), std::string::npos) << err;
@@ -157,15 +178,16 @@ TEST(Cli, SimulateAndValidateWriteTheirFiles) {
   for (std::size_t i = 400; i < 601; ++i) mx = std::max(mx, std::fabs(t.column("y")[i]));
   EXPECT_NEAR(mx, 1.16, 0.03);
   EXPECT_GT(fs::file_size(out / "timehistory.svg"), 2000u);
-  ASSERT_EQ(run("validate " + c + " --quiet --points 3 --out " + out.string()), 0);
-  std::ifstream js(out / "summary.json");
+  const fs::path vout = out / "validate";
+  ASSERT_EQ(run("validate " + c + " --quiet --points 3 --out " + vout.string()), 0);
+  std::ifstream js(vout / "summary.json");
   std::stringstream ss;
   ss << js.rdbuf();
   for (const char* k : {"\"points\"", "\"df_amplitude\"", "\"exact_amplitude\"", "\"amplitude_error\"",
                         "\"df_stability\"", "\"exact_stability\"", "\"verdict\"", "\"max_amplitude_error\"",
                         "\"median_amplitude_error\"", "\"df_nonlinear_critical_speed\"", "\"sim_nonlinear_critical_speed\""})
     EXPECT_NE(ss.str().find(k), std::string::npos) << k;
-  EXPECT_TRUE(fs::exists(out / "validation.csv") && fs::exists(out / "validation.svg") && fs::exists(out / "report.md"));
+  EXPECT_TRUE(fs::exists(vout / "validation.csv") && fs::exists(vout / "validation.svg") && fs::exists(vout / "report.md"));
   std::string err;
   EXPECT_EQ(run("simulate " + c + " --y0 1,2,3", &err), 2);
   EXPECT_NE(err.find("--y0"), std::string::npos) << err;

@@ -57,7 +57,7 @@ int run_df(const std::vector<std::string>& args) {
   int points = 200;
   opts.add_options()("help", "this text")("list", "list element kinds and their parameters")(
       "set", po::value(&sets)->composing(), "element parameter name=value (repeatable)")(
-      "out", po::value(&out_dir), "output directory (default out/df-ELEMENT)")(
+      "out", po::value(&out_dir), "output directory (default out/df/ELEMENT)")(
       "amin", po::value(&amin), "smallest amplitude (default amax/200)")(
       "amax", po::value(&amax), "largest amplitude (default 5x the largest breakpoint)")(
       "points", po::value(&points)->default_value(200), "number of amplitudes")(
@@ -84,7 +84,7 @@ int run_df(const std::vector<std::string>& args) {
   if (!vm.count("amin")) amin = amax / 200.0;
   if (!(amin > 0.0) || !(amax > amin) || !std::isfinite(amax))
     throw Error("amplitude range [" + fmt(amin) + ", " + fmt(amax) + "] must satisfy 0 < amin < amax");
-  if (out_dir.empty()) out_dir = "out/df-" + kind;
+  if (out_dir.empty()) out_dir = "out/df/" + kind;
   const bool quiet = vm.count("quiet") > 0;
 
   io::Csv csv({"amplitude", "gain_in_phase", "gain_quadrature", "mean_output", "numeric_in_phase",

@@ -6,13 +6,17 @@
 #include "dfcont/cli/commands.hpp"
 #include "dfcont/error.hpp"
 #include "dfcont/io/output.hpp"
+#include "dfcont/io/text.hpp"
 
 namespace dfcont::cli {
 
-std::string default_out_dir(const std::string& case_path) {
+std::string case_stem(const std::string& case_path) {
   std::string stem = case_path.substr(case_path.find_last_of('/') + 1);
-  stem = stem.substr(0, stem.find_last_of('.'));
-  return "out/" + stem;
+  return stem.substr(0, stem.find_last_of('.'));
+}
+
+std::string default_out_dir(const std::string& command, const std::string& case_path) {
+  return "out/" + command + "/" + case_stem(case_path);
 }
 
 const std::vector<Command>& commands() {
@@ -38,7 +42,15 @@ boost::program_options::variables_map parse_args(const std::vector<std::string>&
   pos.add(positional_name.c_str(), 1);
   all.add(opts).add(hidden);
   po::variables_map vm;
-  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
+  // Abbreviations are not accepted (--ipop must not run as --ipopt); a misspelling gets a suggestion.
+  const int style = po::command_line_style::default_style & ~po::command_line_style::allow_guessing;
+  try {
+    po::store(po::command_line_parser(args).options(all).positional(pos).style(style).run(), vm);
+  } catch (const po::unknown_option& e) {
+    std::vector<std::string> names;
+    for (const auto& o : opts.options()) names.push_back("--" + o->long_name());
+    throw Error("unknown option '" + e.get_option_name() + "'" + io::did_you_mean(e.get_option_name(), names));
+  }
   po::notify(vm);
   return vm;
 }
@@ -49,7 +61,7 @@ std::optional<CaseArgs> parse_case_args(const std::string& command, const std::v
   CaseArgs a;
   own.add_options()("help", "this text")("set", po::value(&a.sets)->composing(),
                                          "override a case key: section.key=value or key=value")(
-      "out", po::value(&a.out_dir), "output directory (default out/CASE)")(
+      "out", po::value(&a.out_dir), "output directory (default out/COMMAND/CASE; never one another command line wrote)")(
       "parameter", po::value<std::string>(), "NAME: continue this base parameter of a vehicle model (sets model.parameter)")(
       "quiet", "no progress on stderr");
   a.vm = parse_args(args, own, "case", a.case_path);
@@ -60,10 +72,15 @@ std::optional<CaseArgs> parse_case_args(const std::string& command, const std::v
   if (a.case_path.empty()) throw Error("no CASE file given (see dfcont " + command + " --help)");
   a.quiet = a.vm.count("quiet") > 0;
   if (a.vm.count("parameter")) a.sets.push_back("model.parameter=" + a.vm["parameter"].as<std::string>());
-  if (a.out_dir.empty()) a.out_dir = default_out_dir(a.case_path);
+  if (a.out_dir.empty()) a.out_dir = default_out_dir(command, a.case_path);
   io::check_writable(a.out_dir);  // before the computation, not after it
+  a.command_line = "dfcont " + command;
+  for (const auto& s : args)
+    if (s != "--quiet") a.command_line += " " + s;
   return a;
 }
+
+void claim_output(const CaseArgs& a) { io::claim_output_dir(a.out_dir, a.command_line); }
 
 void add_harmonic_options(boost::program_options::options_description& own) {
   namespace po = boost::program_options;
@@ -119,7 +136,9 @@ int dispatch(const std::vector<std::string>& args) {
       return 3;
     }
   }
-  std::cerr << "dfcont: unknown command '" << args[0] << "'\n\n";
+  std::vector<std::string> names;
+  for (const auto& c : commands()) names.push_back(c.name);
+  std::cerr << "dfcont: unknown command '" << args[0] << "'" << io::did_you_mean(args[0], names) << "\n\n";
   usage(std::cerr);
   return 2;
 }

@@ -57,6 +57,7 @@ int run_hunting(const std::vector<std::string>& args) {
   if (!a) return 0;
   harmonic_sets(*a, "hunting");
   analysis::HuntingCase hc = analysis::load_hunting_case(a->case_path, a->sets);
+  claim_output(*a);
   const model::Model& m = hc.model;
   analysis::HuntingOptions& o = hc.options;
   o.quiet = a->quiet;

@@ -38,6 +38,7 @@ int run_shoot(const std::vector<std::string>& args) {
   else if (derivatives == "differences") so.derivatives = simulation::Derivatives::differences;
   else throw Error("--derivatives '" + derivatives + "' must be sensitivities or differences");
   if (so.segments < 1 || so.segments > 1000) throw Error("--segments " + std::to_string(so.segments) + " must be in 1..1000");
+  claim_output(*a);
   if (!(so.rtol >= 1e-14 && so.rtol <= 1e-4)) throw Error("--rtol " + fmt(so.rtol) + " must be in [1e-14, 1e-4]");
   so.steps.check();
   so.quiet = a->quiet;

@@ -35,6 +35,7 @@ int run_simulate(const std::vector<std::string>& args) {
   if (samples < 2 || samples > 10000000) throw Error("--samples = " + std::to_string(samples) + " must be in [2, 10000000]");
   if ((frequency != 0.0) != (amplitude != 0.0)) throw Error("--frequency and --amplitude go together");
   const analysis::Case c = analysis::load_case(a->case_path, a->sets);
+  claim_output(*a);
   const model::Model& m = c.model;
   const int n = m.n();
   Eigen::VectorXd q = Eigen::VectorXd::Zero(n), v = Eigen::VectorXd::Zero(n);

@@ -149,7 +149,7 @@ std::string list_g(const std::vector<double>& v, int digits = 9) {
 std::string report_md(const std::string& case_path, const model::Model& m, const std::string& analysis,
                       const analysis::Validation& v) {
   const bool hunt = analysis == "hunting";
-  const std::string stem = default_out_dir(case_path).substr(4);
+  const std::string stem = case_stem(case_path);
   std::string s = "## " + stem + " (" + analysis + ", model " + m.name() + ")\n\n";
   s += "![" + stem + "](out/" + stem + "/validation.svg)\n\n";
   s += "| " + std::string(hunt ? m.parameter() : "w (rad/s)") +
@@ -215,7 +215,7 @@ int validate_random(const std::string& case_path, analysis::Case& c, const std::
   const auto sl = analysis::random_response(c.model, *c.random);
   const auto& o = *c.random;
   if (o.input.kind == problems::RandomInput::Kind::spatial) {
-    const std::string stem = default_out_dir(case_path).substr(4);
+    const std::string stem = case_stem(case_path);
     io::ensure_dir(out_dir);
     io::write_atomic(out_dir + "/report.md", "## " + stem + " (random)\n\nNo Monte Carlo: sample paths are generated "
                      "for white noise and the first-order track filter only; this case's spatial spectrum is "
@@ -229,7 +229,7 @@ int validate_random(const std::string& case_path, analysis::Case& c, const std::
               {"dfcont validate --analysis random: model " + c.model.name() + "; units: " + c.model.units(),
                "quantity index: DOFs then element inputs (see summary.json for names)"});
   io::Json rows = io::Json::array();
-  const std::string stem = default_out_dir(case_path).substr(4);
+  const std::string stem = case_stem(case_path);
   std::string md = "## " + stem + " (random, model " + c.model.name() + ")\n\n| quantity | linearized rms | Monte Carlo rms | 95 % CI | error |\n|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < mc.rows.size(); ++i) {
     const auto& r = mc.rows[i];
@@ -327,6 +327,7 @@ int run_validate(const std::vector<std::string>& args) {
   if (which != "hunting" && which != "forced" && which != "random")
     throw Error("--analysis '" + which + "' must be hunting, forced or random");
   analysis::require_section(c, case_path, which);
+  claim_output(*a);
   const bool quiet = a->quiet;
   c.sim.quiet = quiet;
   if (which == "random") return validate_random(case_path, c, out_dir);

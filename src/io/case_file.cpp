@@ -198,11 +198,16 @@ void CaseConfig::require(bool ok, const std::string& key, double value, const st
 }
 
 void CaseConfig::finish() const {
+  // Suggestions come from the keys the readers asked for (given or not): exactly the keys accepted.
+  std::vector<std::string> asked(taken_.begin(), taken_.end()), bare_asked;
+  for (const auto& k : asked) bare_asked.push_back(key_name(k));
   for (const auto& k : order_)
     if (!taken_.count(k))
-      throw Error(where() + ": unknown key '" + k + "'" + (overridden_.count(k) ? " (from --set)" : ""));
+      throw Error(where() + ": unknown key '" + k + "'" + (overridden_.count(k) ? " (from --set)" : "") +
+                  did_you_mean(k, asked));
   for (const auto& [k, v] : bare_)
-    if (!bare_taken_.count(k)) throw Error("--set " + shown(k) + "=" + shown(v) + ": unknown key");
+    if (!bare_taken_.count(k))
+      throw Error("--set " + shown(k) + "=" + shown(v) + ": unknown key" + did_you_mean(k, bare_asked));
 }
 
 }  // namespace dfcont::io

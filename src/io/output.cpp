@@ -66,6 +66,21 @@ void check_writable(const std::string& dir) {
   fs::remove(probe, ec);
 }
 
+void claim_output_dir(const std::string& dir, const std::string& command_line) {
+  const std::string stamp = dir + "/.dfcont-run";
+  std::ifstream in(stamp);
+  std::string previous;
+  // A directory holding only a stamp (a run that failed before writing) may be taken over.
+  auto has_results = [&] {
+    for (const auto& e : fs::directory_iterator(dir))
+      if (e.is_regular_file() && e.path().filename().string()[0] != '.') return true;
+    return false;
+  };
+  if (in && std::getline(in, previous) && previous != command_line && has_results())
+    throw Error(dir + ": holds the results of '" + previous + "'; give this run another --out DIR (or delete the directory)");
+  write_atomic(stamp, command_line + "\n");
+}
+
 void ensure_dir(const std::string& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);

@@ -17,21 +17,6 @@ namespace dfcont::models {
 namespace {
 using io::trim;
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
 bool is_number(const std::string& t) {
   if (t.empty()) return false;
   char* end = nullptr;
@@ -90,13 +75,9 @@ std::string SymbolTable::names(const std::string& kind) const {
 }
 
 std::string SymbolTable::closest(const std::string& name) const {
-  std::string best;
-  std::size_t d = std::max<std::size_t>(2, name.size() / 3) + 1;
-  for (const auto& [n, k] : kinds_) {
-    const std::size_t e = edit_distance(name, n);
-    if (e < d) d = e, best = n;
-  }
-  return best;
+  std::vector<std::string> all;
+  for (const auto& [n, k] : kinds_) all.push_back(n);
+  return io::closest(name, all);
 }
 
 struct Expression::Impl {

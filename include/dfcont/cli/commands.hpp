@@ -28,6 +28,7 @@ boost::program_options::variables_map parse_args(const std::vector<std::string>&
 // What every CASE command shares: the case path, --set overrides, --out, --quiet.
 struct CaseArgs {
   std::string case_path, out_dir;
+  std::string command_line;  // as typed, for the output directory's stamp
   std::vector<std::string> sets;
   bool quiet = false;
   boost::program_options::variables_map vm;
@@ -36,6 +37,10 @@ struct CaseArgs {
 // for --help (then returns nothing). A missing CASE is an error naming the command.
 std::optional<CaseArgs> parse_case_args(const std::string& command, const std::vector<std::string>& args,
                                         boost::program_options::options_description& own, const std::string& help_tail);
+
+// Claims the output directory once the case has been read (so bad input is reported as such):
+// a directory another command line wrote is never silently replaced.
+void claim_output(const CaseArgs& a);
 
 // --harmonics H and --samples N (harmonic balance instead of the first-harmonic DF); after
 // parsing, harmonic_sets() turns them into SECTION.harmonics / SECTION.samples overrides.
@@ -53,8 +58,10 @@ int run_random(const std::vector<std::string>& args);
 int run_validate(const std::vector<std::string>& args);
 int run_shoot(const std::vector<std::string>& args);
 
-// out/STEM for a case file path/STEM.ini.
-std::string default_out_dir(const std::string& case_path);
+// STEM for a case file path/STEM.ini.
+std::string case_stem(const std::string& case_path);
+// out/COMMAND/STEM: each command's results in their own place.
+std::string default_out_dir(const std::string& command, const std::string& case_path);
 
 // Entry point shared by main() and the CLI tests: argv without the program name.
 int dispatch(const std::vector<std::string>& args);

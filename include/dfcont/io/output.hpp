@@ -15,6 +15,10 @@ void write_atomic(const std::string& path, const std::string& content);
 void write_set(const std::vector<std::pair<std::string, std::string>>& files);
 // Creates `dir` if needed and checks a file can be written there (before a long computation).
 void check_writable(const std::string& dir);
+// Claims `dir` for one run: a stamp file records the command line that writes there; a directory
+// stamped by a different command line is never silently replaced (error naming both). The same
+// command line may rerun into its own directory.
+void claim_output_dir(const std::string& dir, const std::string& command_line);
 // Creates the directory (and parents); error names it.
 void ensure_dir(const std::string& dir);
 

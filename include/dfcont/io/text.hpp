@@ -2,6 +2,7 @@
 // Checked text handling shared by every reader: numbers that must be the whole text, and values
 // shown in messages safely (control bytes escaped, long values cut).
 #include <string>
+#include <vector>
 
 namespace dfcont::io {
 
@@ -14,5 +15,10 @@ std::string shown(const std::string& s);
 std::size_t control_byte(const std::string& s);
 // `s` without leading and trailing spaces, tabs and carriage returns.
 std::string trim(const std::string& s);
+// The candidate nearest to `word` by edit distance, when near enough to be a likely misspelling
+// (at most a third of its letters, at least 2 edits allowed); "" otherwise.
+std::string closest(const std::string& word, const std::vector<std::string>& candidates);
+// " (did you mean 'X'?)" for closest(), or "".
+std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);
 
 }  // namespace dfcont::io
