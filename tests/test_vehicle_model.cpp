@@ -142,7 +142,8 @@ TEST(VehicleModel, BadInputNamesFileKeyAndValue) {
   EXPECT_TRUE(throws_with([] { small({"connection.f.kind=springy", "connection.f.z=y"}); }, {"springy"}));
   EXPECT_TRUE(throws_with([] { small({"model.parameter=W"}); }, {"model.parameter", "not a base parameter"}));
   EXPECT_TRUE(throws_with([] { small({"connection.s.frob=1"}); }, {"connection.s.frob", "unknown key"}));
-  EXPECT_TRUE(throws_with([] { small({"parameters.V=abc+"}); }, {"parameters.V", "not an expression"}));
+  EXPECT_TRUE(throws_with([] { small({"connection.s.k=2*kk+1"}); }, {"uses 'kk'", "did you mean 'k'"}));
+  EXPECT_TRUE(throws_with([] { small({"parameters.V=2*m+"}); }, {"parameters.V", "not an expression"}));
 }
 
 TEST(VehicleModel, ErrorsGiveTheCaseFileLine) {

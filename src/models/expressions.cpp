@@ -80,30 +80,79 @@ std::string SymbolTable::closest(const std::string& name) const {
   return io::closest(name, all);
 }
 
-struct Expression::Impl {
-  mu::Parser parser;
+// A compiled text, shared by every expression with the same text (the four wheelsets of a car
+// repeat theirs). Numbers and bare names are read directly: muParser's parse costs tens of
+// microseconds per expression, its evaluation tens of nanoseconds.
+struct CompiledExpression {
+  double constant = 0.0;
+  const double* symbol = nullptr;
+  std::unique_ptr<mu::Parser> parser;
+  std::vector<std::string> uses;
+  double eval() const { return parser ? parser->Eval() : symbol ? *symbol : constant; }
 };
 
-Expression::Expression(SymbolTable& table, const std::string& text, const std::string& where)
-    : impl_(std::make_unique<Impl>()), text_(text), where_(where) {
-  auto fail = [&](const std::string& why) { throw Error(where + " = '" + io::shown(text) + "' " + why); };
-  if (trim(text).empty()) fail("is empty");
-  try {
-    impl_->parser.SetExpr(text);
-    std::vector<std::string> used;  // copied: DefineVar resets the parser's map
-    for (const auto& kv : impl_->parser.GetUsedVar()) used.push_back(kv.first);
-    for (const auto& name : used) {
-      if (!table.has(name)) {
-        const std::string near = table.closest(name);
-        fail("uses '" + name + "', which is not defined" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
-      }
-      impl_->parser.DefineVar(name, &table.slot(name));
-      uses_.push_back(name);
+namespace {
+bool is_name(const std::string& t) {
+  return !t.empty() && (std::isalpha(static_cast<unsigned char>(t[0])) || t[0] == '_') &&
+         std::all_of(t.begin(), t.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+}
+
+std::shared_ptr<CompiledExpression> compile(SymbolTable& table, const std::string& text,
+                                            const std::function<void(const std::string&)>& fail) {
+  auto c = std::make_shared<CompiledExpression>();
+  const std::string t = trim(text);
+  double v = 0.0;
+  if (io::parse_double(t, v) && std::isfinite(v)) {
+    c->constant = v;
+    return c;
+  }
+  auto declared = [&](const std::string& name) {
+    if (!table.has(name)) {
+      const std::string near = table.closest(name);
+      fail("uses '" + name + "', which is not defined" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
     }
-    impl_->parser.Eval();  // full syntax check now, not at first use
+  };
+  if (is_name(t) && t[0] != '_') {
+    declared(t);
+    c->symbol = &table.slot(t);
+    c->uses = {t};
+    return c;
+  }
+  c->parser = std::make_unique<mu::Parser>();
+  // Names are bound as the parser meets them (one parse); an unknown one stops it.
+  struct Binding {
+    SymbolTable* table;
+    std::string unknown;
+  } bind{&table, ""};
+  c->parser->SetVarFactory(
+      [](const char* name, void* data) -> double* {
+        auto* b = static_cast<Binding*>(data);
+        if (!b->table->has(name)) {
+          b->unknown = name;
+          throw mu::Parser::exception_type("unknown name");
+        }
+        return &b->table->slot(name);
+      },
+      &bind);
+  try {
+    c->parser->SetExpr(text);
+    c->parser->Eval();  // full syntax check now, not at first use
   } catch (const mu::Parser::exception_type& e) {
+    if (!bind.unknown.empty()) declared(bind.unknown);
     fail("is not an expression: " + e.GetMsg());
   }
+  for (const auto& kv : c->parser->GetVar()) c->uses.push_back(kv.first);
+  return c;
+}
+}  // namespace
+
+Expression::Expression(SymbolTable& table, const std::string& text, const std::string& where) : text_(text), where_(where) {
+  auto fail = [&](const std::string& why) { throw Error(where + " = '" + io::shown(text) + "' " + why); };
+  if (trim(text).empty()) fail("is empty");
+  auto& cached = table.cache_[trim(text)];
+  if (!cached) cached = compile(table, text, fail);
+  impl_ = cached;
+  uses_ = impl_->uses;
 }
 
 Expression::~Expression() = default;
@@ -111,7 +160,7 @@ Expression::~Expression() = default;
 double Expression::value() const {
   double v = 0.0;
   try {
-    v = impl_->parser.Eval();
+    v = impl_->eval();
   } catch (const mu::Parser::exception_type& e) {
     throw Error(where_ + " = '" + io::shown(text_) + "': " + e.GetMsg());
   }

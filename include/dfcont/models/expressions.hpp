@@ -28,6 +28,7 @@ class KeyLocator {
 };
 
 class SymbolTable;
+struct CompiledExpression;
 
 // One compiled expression over a symbol table.
 class Expression {
@@ -42,8 +43,7 @@ class Expression {
   const std::string& where() const { return where_; }
 
  private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
+  std::shared_ptr<CompiledExpression> impl_;
   std::string text_, where_;
   std::vector<std::string> uses_;
 };
@@ -62,6 +62,8 @@ class SymbolTable {
  private:
   std::map<std::string, double> slots_;
   std::map<std::string, std::string> kinds_;
+  std::map<std::string, std::shared_ptr<CompiledExpression>> cache_;  // by text
+  friend class Expression;
 };
 
 // The [parameters] section: base values, derived expressions in dependency order.
