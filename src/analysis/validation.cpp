@@ -196,6 +196,15 @@ void compare(ValidationPoint& vp, const Shooter& sh, const std::optional<core::V
   vp.exact_p2p = row[3 + static_cast<std::size_t>(dof)];
   vp.exact_amplitude = row[3 + n + static_cast<std::size_t>(dof)];
   vp.exact_frequency = 2.0 * M_PI / row[1];
+  // An "orbit" at rounding-level amplitude is the equilibrium (a linear system's neutral family
+  // collapses onto it): there is no exact limit cycle to compare with.
+  if (!(vp.exact_amplitude > 1e-8 * vp.df_amplitude)) {
+    vp.verdict = "not comparable";
+    vp.reason = "the exact solver converged to the equilibrium (amplitude " + fmt(vp.exact_amplitude) +
+                "), not to a limit cycle";
+    vp.amplitude_error = vp.frequency_error = vp.max_multiplier = kNaN;
+    return;
+  }
   const core::Spectrum sp = (*sh.floquet)(*x);
   vp.exact_stable = sp.stable();
   vp.grazing = static_cast<int>(sh.orbit->grazing_last());

@@ -32,6 +32,12 @@ class Fold : public Monitor {
   SpecialKind kind() const override { return SpecialKind::fold; }
   std::string name() const override { return "fold in " + name_; }
   double test(const Sample& s, const Sample&, const Sample&) const override { return s.tangent(i_); }
+  // A branch running straight across the unknown (a linear system's vertical line of limit
+  // cycles) has that tangent component at rounding level: its sign flips are not folds.
+  bool crossed(const Sample& a, const Sample& b) const override {
+    return Monitor::crossed(a, b) && std::max(std::abs(a.tangent(i_)), std::abs(b.tangent(i_))) > kFlat;
+  }
+  static constexpr double kFlat = 1e-9;  // of the unit tangent
 
  private:
   int i_;
