@@ -2,6 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+#include <thread>
 #include <filesystem>
 #include <fstream>
 
@@ -9,6 +13,7 @@
 #include "dfcont/analysis/hunting.hpp"
 #include "dfcont/elements/catalog.hpp"
 #include "dfcont/io/output.hpp"
+#include "dfcont/io/progress.hpp"
 #include "dfcont/io/text.hpp"
 #include "dfcont/models/builtin_models.hpp"
 #include "test_util.hpp"
@@ -139,4 +144,29 @@ TEST(Reliability, SmallerDefects) {
   io::CaseConfig cfg("", {"model.type=matrix", "model.V=1", "matrix.dofs=x", "matrix.M=1", "matrix.K=1",
                           "element.gap.kind=deadband", "element.gap.c=1", "element.gap.b=1", "element.gap.delta=0.1"});
   EXPECT_TRUE(test::throws_with([&] { models::build_model(cfg); }, {"element.gap", "missing key 'K'"}));
+}
+
+TEST(Reliability, ProgressShowsTheTimeLeftAndIsSilencedByQuiet) {
+  // A loop of 4 equal steps: after step 1 the estimate is three times the elapsed time.
+  std::stringstream err;
+  auto* old = std::cerr.rdbuf(err.rdbuf());
+  {
+    io::Progress p("test: step", 4, false, 0.0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(120));
+    p.step(1, "first");
+    p.step(4);
+    io::Progress q("quiet", 4, true, 0.0);
+    q.step(1);
+  }
+  std::cerr.rdbuf(old);
+  const std::string s = err.str();
+  double elapsed = 0, left = 0;
+  ASSERT_EQ(std::sscanf(s.c_str(), "test: step: 1/4 (first), %lf s, about %lf s left", &elapsed, &left), 2) << s;
+  EXPECT_GE(elapsed, 0.1);
+  EXPECT_NEAR(left, 3 * elapsed, 0.15);  // both printed to 0.1 s
+  EXPECT_NE(s.find("test: step: 4/4, "), std::string::npos) << s;
+  EXPECT_EQ(s.find("left", s.find("4/4")), std::string::npos) << s;
+  EXPECT_EQ(s.find("quiet"), std::string::npos) << s;
+  EXPECT_EQ(io::duration_text(125), "2 min 05 s");
+  EXPECT_EQ(io::duration_text(3720), "1 h 02 min");
 }

@@ -1,4 +1,5 @@
 #include "dfcont/analysis/validation.hpp"
+#include "dfcont/io/progress.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -288,6 +289,7 @@ Validation validate_hunting(const model::Model& m, const HuntingOptions& ho, con
   const problems::LimitCycle lc(m, ho.ref_dof);
   Shooter sh(m, so, nullptr, simulation::HybridOde::Continued::parameter);
   const auto idx = picks(df, n);
+  io::Progress bar("validate: point", static_cast<int>(idx.size()), s.quiet, 0.0);
   for (std::size_t k = 0; k < idx.size(); ++k) {
     const Placed& d = df[idx[k]];
     const auto t0 = std::chrono::steady_clock::now();
@@ -301,8 +303,8 @@ Validation validate_hunting(const model::Model& m, const HuntingOptions& ho, con
     std::optional<core::VectorXd> ex = exact_at(sh, exact, d.part, vp.p, vp.reason);
     compare(vp, sh, ex, ho.ref_dof, true);
     vp.cpu_ms = ms_since(t0);
-    progress(s, "point " + std::to_string(k + 1) + "/" + std::to_string(idx.size()) + " at " + m.parameter() + " = " +
-                    fmt(vp.p) + ": " + vp.verdict + (vp.reason.empty() ? "" : " (" + vp.reason + ")"));
+    bar.step(static_cast<int>(k + 1), m.parameter() + " = " + fmt(vp.p) + ": " + vp.verdict +
+                                          (vp.reason.empty() ? "" : ", " + vp.reason));
     v.points.push_back(vp);
   }
   // The industry procedure: ramp-downs from a stable cycle above the lowest fold.
@@ -323,6 +325,7 @@ std::vector<std::pair<double, double>> stepped_sweep(const model::Model& m, cons
   problems::ForcedResponse fr(m, model::VectorXcd::Ones(m.ni()), fo.sweep, AR);
   std::vector<double> state;
   double t = 0.0, prev_w = 0.0;
+  io::Progress bar(std::string("validate: stepped sweep ") + (up ? "up" : "down"), N, s.quiet);
   for (int i = 0; i < N; ++i) {
     const double w = up ? fo.w_min + (fo.w_max - fo.w_min) * i / (N - 1) : fo.w_max - (fo.w_max - fo.w_min) * i / (N - 1);
     simulation::HybridOde ode(m, s.ode);
@@ -346,6 +349,9 @@ std::vector<std::pair<double, double>> stepped_sweep(const model::Model& m, cons
     t = st.t_end;
     prev_w = w;
     out.emplace_back(w, st.amplitude[static_cast<std::size_t>(fo.output_dof)]);
+    char wt[32];
+    std::snprintf(wt, sizeof wt, "w = %.4g rad/s", w);
+    bar.step(i + 1, wt);
   }
   return out;
 }
@@ -390,6 +396,7 @@ Validation validate_forced(const model::Model& m, const ForcedOptions& fo, const
     Shooter sh(m, so, &in, freq ? simulation::HybridOde::Continued::frequency : simulation::HybridOde::Continued::amplitude);
     const problems::ForcedResponse fr(m, shape, fo.sweep, freq ? AR : w0);
     const auto idx = picks(df, n);
+    io::Progress bar("validate: point", static_cast<int>(idx.size()), s.quiet, 0.0);
     for (std::size_t k = 0; k < idx.size(); ++k) {
       const core::Row& row = *df[idx[k]].row;
       const auto t0 = std::chrono::steady_clock::now();
@@ -404,8 +411,7 @@ Validation validate_forced(const model::Model& m, const ForcedOptions& fo, const
       std::optional<core::VectorXd> ex = exact_at(sh, exact, df[idx[k]].part, vp.p, vp.reason);
       compare(vp, sh, ex, fo.output_dof, false);
       vp.cpu_ms = ms_since(t0);
-      progress(s, "point " + std::to_string(k + 1) + "/" + std::to_string(idx.size()) + " at " + x_col + " = " +
-                      fmt(vp.p) + ": " + vp.verdict + (vp.reason.empty() ? "" : " (" + vp.reason + ")"));
+      bar.step(static_cast<int>(k + 1), x_col + " = " + fmt(vp.p) + ": " + vp.verdict + (vp.reason.empty() ? "" : ", " + vp.reason));
       v.points.push_back(vp);
     }
   }
@@ -434,6 +440,7 @@ MonteCarlo monte_carlo(const model::Model& m, const RandomOptions& o, const Rand
   const model::Matrices mats = m.at(m.parameter_value());
   if (mats.lag.size()) lag = mats.lag.maxCoeff();
   Eigen::MatrixXd ms(samples, nq);  // mean square of each quantity on each path
+  io::Progress mc_bar("monte carlo: path", samples, s.quiet, 0.0);
   for (int k = 0; k < samples; ++k) {
     const std::uint64_t sd = seed + static_cast<std::uint64_t>(k);
     const double len = duration + transient + lag + 1.0;
@@ -464,7 +471,7 @@ MonteCarlo monte_carlo(const model::Model& m, const RandomOptions& o, const Rand
     }
     ms.row(k) = acc.transpose() / static_cast<double>(count);
     if (std::getenv("DFCONT_MC_TRACE")) std::cerr << "path " << k << " mean squares " << ms.row(k) << "\n";
-    if (!s.quiet) std::cerr << "monte carlo: path " << k + 1 << "/" << samples << " (seed " << sd << ")\n";
+    mc_bar.step(k + 1, "seed " + std::to_string(sd));
   }
   for (int i = 0; i < nq; ++i) {
     const double mean = ms.col(i).mean();
