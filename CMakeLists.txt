@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(dfcont VERSION 0.1.0 LANGUAGES CXX)
+project(dfcont VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -8,6 +8,9 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 
 # A missing dependency stops configure with the Debian package that provides it.
 macro(dfcont_require pkg apt)
@@ -54,11 +57,18 @@ endif()
 
 file(GLOB_RECURSE DFCONT_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 list(FILTER DFCONT_SOURCES EXCLUDE REGEX "src/cli/main.cpp$")
-add_library(dfcont STATIC ${DFCONT_SOURCES})
-target_include_directories(dfcont PUBLIC include)
+# Static by default; -DBUILD_SHARED_LIBS=ON for a shared library.
+option(BUILD_SHARED_LIBS "build libdfcont as a shared library" OFF)
+add_library(dfcont ${DFCONT_SOURCES})
+add_library(dfcont::dfcont ALIAS dfcont)
+set_target_properties(dfcont PROPERTIES POSITION_INDEPENDENT_CODE ON VERSION ${PROJECT_VERSION})
+target_include_directories(dfcont PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_options(dfcont PRIVATE ${DFCONT_WARNINGS})
+# The source tree is known to the library (the default geometry table) and to the tests and
+# benches in this build; it is not exported to installed consumers.
 target_compile_definitions(dfcont PUBLIC DFCONT_VERSION="${PROJECT_VERSION}"
-  DFCONT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  $<BUILD_INTERFACE:DFCONT_SOURCE_DIR="${PROJECT_SOURCE_DIR}">)
 target_link_libraries(dfcont PUBLIC Eigen3::Eigen Boost::program_options
   SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
   SUNDIALS::sunlinsoldense_shared PkgConfig::IPOPT PkgConfig::MUPARSER)
@@ -67,6 +77,21 @@ add_executable(dfcont_cli src/cli/main.cpp)
 set_target_properties(dfcont_cli PROPERTIES OUTPUT_NAME dfcont)
 target_compile_options(dfcont_cli PRIVATE ${DFCONT_WARNINGS})
 target_link_libraries(dfcont_cli PRIVATE dfcont)
+
+# Installed package: binary, library, headers, exported targets, config with version, so that
+# find_package(dfcont 0.2 REQUIRED) and target_link_libraries(app PRIVATE dfcont::dfcont) work.
+install(TARGETS dfcont dfcont_cli EXPORT dfcontTargets
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/dfcont DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT dfcontTargets NAMESPACE dfcont:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dfcont)
+configure_package_config_file(cmake/dfcontConfig.cmake.in ${PROJECT_BINARY_DIR}/dfcontConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dfcont)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/dfcontConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/dfcontConfig.cmake ${PROJECT_BINARY_DIR}/dfcontConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dfcont)
 
 enable_testing()
 add_subdirectory(tests)
