@@ -73,6 +73,14 @@ target_link_libraries(dfcont PUBLIC Eigen3::Eigen Boost::program_options
   SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
   SUNDIALS::sunlinsoldense_shared PkgConfig::IPOPT PkgConfig::MUPARSER)
 
+# The commit the build was configured from, for the provenance of every summary.json.
+execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} rev-parse --short HEAD OUTPUT_VARIABLE DFCONT_COMMIT
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE git_rc)
+if(NOT git_rc EQUAL 0 OR DFCONT_COMMIT STREQUAL "")
+  set(DFCONT_COMMIT "unknown")
+endif()
+set_source_files_properties(src/cli/dispatch.cpp PROPERTIES COMPILE_DEFINITIONS DFCONT_COMMIT="${DFCONT_COMMIT}")
+
 add_executable(dfcont_cli src/cli/main.cpp)
 set_target_properties(dfcont_cli PROPERTIES OUTPUT_NAME dfcont)
 target_compile_options(dfcont_cli PRIVATE ${DFCONT_WARNINGS})

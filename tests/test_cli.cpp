@@ -268,3 +268,30 @@ TEST(Cli, RandomWritesSummaryAndPsd) {
   EXPECT_NE(err.find("[random]"), std::string::npos) << err;
   fs::remove_all(out);
 }
+
+TEST(Cli, ProvenanceNamesCommandLineCaseHashAndCommit) {
+  const fs::path out = fs::temp_directory_path() / ("dfcont_prov_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string c = std::string(DFCONT_SOURCE_DIR) + "/cases/rayleigh.ini";
+  ASSERT_EQ(run("hunting " + c + " --set alpha=0.5 --quiet --out " + (out / "a").string()), 0);
+  ASSERT_EQ(run("validate " + std::string(DFCONT_SOURCE_DIR) + "/cases/duffing_softening.ini --points 2 --quiet --out " +
+                (out / "b").string()), 0);
+  auto text = [](const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  const std::string a = text(out / "a" / "summary.json"), b = text(out / "b" / "summary.json");
+  EXPECT_NE(a.find("\"command_line\": \"dfcont hunting " + c + " --set alpha=0.5 --out " + (out / "a").string() + "\""),
+            std::string::npos) << a;
+  for (const char* k : {"\"build_commit\"", "\"case_fnv1a64\"", "\"overrides\"", "\"version\""}) {
+    EXPECT_NE(a.find(k), std::string::npos) << k;
+    EXPECT_NE(b.find(k), std::string::npos) << k;  // validate too
+  }
+  // Two different case files give different hashes (16 hex digits each).
+  auto hash = [](const std::string& s) { const auto i = s.find("\"case_fnv1a64\": \""); return s.substr(i + 17, 16); };
+  EXPECT_NE(hash(a), hash(b));
+  EXPECT_EQ(hash(a).find_first_not_of("0123456789abcdef"), std::string::npos);
+  fs::remove_all(out);
+}

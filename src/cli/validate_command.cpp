@@ -211,7 +211,7 @@ std::string report_md(const std::string& case_path, const model::Model& m, const
 namespace {
 
 // The random case: statistical linearization against Monte Carlo.
-int validate_random(const std::string& case_path, analysis::Case& c, const std::string& out_dir) {
+int validate_random(const std::string& case_path, analysis::Case& c, const std::string& out_dir, const io::Json& prov) {
   const auto sl = analysis::random_response(c.model, *c.random);
   const auto& o = *c.random;
   if (o.input.kind == problems::RandomInput::Kind::spatial) {
@@ -251,6 +251,7 @@ int validate_random(const std::string& case_path, analysis::Case& c, const std::
   j.set("rows", rows);
   io::ensure_dir(out_dir);
   io::write_atomic(out_dir + "/validation.csv", csv.str());
+  j.set("provenance", prov);
   io::write_atomic(out_dir + "/summary.json", j.dump());
   io::write_atomic(out_dir + "/report.md", md);
   std::cout << "wrote " << out_dir << "/validation.csv, summary.json and report.md (" << mc.rows.size()
@@ -330,7 +331,7 @@ int run_validate(const std::vector<std::string>& args) {
   claim_output(*a);
   const bool quiet = a->quiet;
   c.sim.quiet = quiet;
-  if (which == "random") return validate_random(case_path, c, out_dir);
+  if (which == "random") return validate_random(case_path, c, out_dir, provenance(*a, c.model));
   // Point by point the DF is compared (its rows start the exact orbits); harmonic balance is
   // compared fold by fold below, for the orders in [simulate] harmonics.
   if (c.hunting) c.hunting->harmonics.reset();
@@ -356,7 +357,9 @@ int run_validate(const std::vector<std::string>& args) {
                          : analysis::harmonic_forced(c.model, *c.forced, v, c.sim.harmonics);
   io::ensure_dir(out_dir);
   write_csv(out_dir + "/validation.csv", c.model, which == "hunting" ? c.model.parameter() : "frequency", v);
-  io::write_atomic(out_dir + "/summary.json", summary(c.model, which, v).dump());
+  io::Json js = summary(c.model, which, v);
+  js.set("provenance", provenance(*a, c.model));
+  io::write_atomic(out_dir + "/summary.json", js.dump());
   io::write_atomic(out_dir + "/validation.svg", plot(c.model, which, v, branch, exact_y));
   io::write_atomic(out_dir + "/report.md", report_md(case_path, c.model, which, v) + harmonic_md(c, which, hb));
   std::cout << "wrote " << out_dir << "/validation.csv, summary.json, validation.svg and report.md (" << v.points.size()
