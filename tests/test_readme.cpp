@@ -91,4 +91,5 @@ TEST(Readme, FreightCarTable) {
   EXPECT_TRUE(quoted(format("a vertical line at %.2f ft/s |", light.number("nonlinear_critical_speed"))));
   const auto loaded = hunting("freight_car_loaded.ini");
   EXPECT_TRUE(quoted(format("| %.2f ft/s, %.2f Hz |", loaded.number("linear_critical_speed"), loaded.number("linear_frequency"))));
+  EXPECT_TRUE(quoted(format("then a fold at %.2f ft/s", loaded.number("nonlinear_critical_speed"))));
 }
