@@ -5,6 +5,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "dfcont/cli/commands.hpp"
 #include "dfcont/io/table.hpp"
 #include "test_util.hpp"
 
@@ -294,4 +295,21 @@ TEST(Cli, ProvenanceNamesCommandLineCaseHashAndCommit) {
   EXPECT_NE(hash(a), hash(b));
   EXPECT_EQ(hash(a).find_first_not_of("0123456789abcdef"), std::string::npos);
   fs::remove_all(out);
+}
+
+TEST(Cli, KeysListsGivenValuesAndDefaults) {
+  // wheelset_deadband.ini gives hunting.p_max = 800 and leaves hunting.tol to its default 1e-12
+  // (README: "tol (scaled residual, default 1e-12)"); an override shows as given.
+  std::stringstream out;
+  auto* old = std::cout.rdbuf(out.rdbuf());
+  const int rc = dfcont::cli::dispatch({"keys", std::string(DFCONT_SOURCE_DIR) + "/cases/wheelset_deadband.ini", "--set", "K_y=12000"});
+  std::cout.rdbuf(old);
+  ASSERT_EQ(rc, 0);
+  const std::string s = out.str();
+  EXPECT_NE(s.find("[hunting]\n"), std::string::npos) << s;
+  EXPECT_NE(s.find("p_max = 800\n"), std::string::npos) << s;
+  EXPECT_NE(s.find("tol = 1e-12    # default\n"), std::string::npos) << s;
+  EXPECT_NE(s.find("K_y = 12000\n"), std::string::npos) << s;
+  EXPECT_NE(s.find("[model]\n"), std::string::npos) << s;
+  EXPECT_NE(s.find("type = wheelset_deadband\n"), std::string::npos) << s;
 }

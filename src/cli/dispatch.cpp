@@ -31,6 +31,7 @@ const std::vector<Command>& commands() {
       {"simulate", "time integration of the model's exact nonlinear equations (CVODE, switching events)", run_simulate},
       {"shoot", "exact periodic orbits by shooting, continued from the DF branch: Floquet multipliers, folds", run_shoot},
       {"validate", "DF results against simulation: points along a branch, ramp-down, frequency sweeps", run_validate},
+      {"keys", "every key a case's model and sections accept, with its value or default", run_keys},
   };
   return list;
 }

@@ -106,7 +106,7 @@ std::optional<std::string> CaseConfig::lookup(const std::string& key) {
 double CaseConfig::num(const std::string& key, std::optional<double> def) {
   const auto v = lookup(key);
   if (!v) {
-    if (def) return *def;
+    if (def) return defaulted(key, fmt(*def)), *def;
     throw Error(where() + ": missing key '" + key + "'");
   }
   double d = 0.0;
@@ -125,14 +125,14 @@ int CaseConfig::integer(const std::string& key, std::optional<int> def) {
 std::string CaseConfig::text(const std::string& key, std::optional<std::string> def) {
   const auto v = lookup(key);
   if (v) return *v;
-  if (def) return *def;
+  if (def) return defaulted(key, *def), *def;
   throw Error(where() + ": missing key '" + key + "'");
 }
 
 bool CaseConfig::flag(const std::string& key, std::optional<bool> def) {
   const auto v = lookup(key);
   if (!v) {
-    if (def) return *def;
+    if (def) return defaulted(key, *def ? "true" : "false"), *def;
     throw Error(where() + ": missing key '" + key + "'");
   }
   if (*v == "true" || *v == "yes" || *v == "1" || *v == "on") return true;
@@ -158,7 +158,11 @@ std::vector<double> parse_number_list(const std::string& text, const std::string
 std::vector<double> CaseConfig::list(const std::string& key, std::optional<std::vector<double>> def) {
   const auto v = lookup(key);
   if (!v) {
-    if (def) return *def;
+    if (def) {
+      std::string t;
+      for (double x : *def) t += (t.empty() ? "" : ", ") + fmt(x);
+      return defaulted(key, t.empty() ? "(none)" : t), *def;
+    }
     throw Error(where() + ": missing key '" + key + "'");
   }
   return parse_number_list(*v, where() + ": key '" + key + "'");
@@ -195,6 +199,19 @@ std::map<std::string, std::string> CaseConfig::take_section(const std::string& s
 
 void CaseConfig::require(bool ok, const std::string& key, double value, const std::string& what) const {
   if (!ok) throw Error(where() + ": key '" + key + "' = " + fmt(value) + " " + what);
+}
+
+void CaseConfig::defaulted(const std::string& key, const std::string& value) { defaults_.emplace(key, value); }
+
+std::vector<CaseConfig::KeyUse> CaseConfig::uses() const {
+  std::vector<KeyUse> out;
+  for (const auto& k : taken_) {
+    const auto v = values_.find(k);
+    const auto d = defaults_.find(k);
+    if (v != values_.end()) out.push_back({k, v->second, false});
+    else if (d != defaults_.end()) out.push_back({k, d->second, true});
+  }
+  return out;
 }
 
 void CaseConfig::finish() const {

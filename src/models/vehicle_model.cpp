@@ -220,7 +220,9 @@ void Definition::read_connection(io::CaseConfig& cfg, const std::string& section
     std::set<std::string> given;
     for (const auto& [k, v] : sec.left()) given.insert(k);
     require_element_keys(c.kind, given, keys_.where(section) + "]");
-    for (const auto& [k, v] : sec.left()) {
+    for (const auto& kv : sec.left()) {
+      const std::string& k = kv.first;
+      const std::string& v = kv.second;
       const auto spec = std::find_if(info.params.begin(), info.params.end(), [&](const auto& p) { return p.name == k; });
       if (spec == info.params.end()) throw Error(sec.where(k) + ": not a parameter of element kind '" + c.kind + "'");
       if (spec->domain == elements::Domain::text) {

@@ -39,6 +39,8 @@ struct Case {
   SimSettings sim;
 };
 Case load_case(const std::string& path, const std::vector<std::string>& overrides = {});
+// The keys a case's model and sections accept that have a value: as given, or the default used.
+std::vector<io::CaseConfig::KeyUse> case_keys(const std::string& path, const std::vector<std::string>& overrides = {});
 // Throws "case file PATH: no [SECTION] section (needed by a SECTION analysis)" unless the case
 // has that analysis section (hunting, forced or random).
 void require_section(const Case& c, const std::string& path, const std::string& section);

@@ -56,6 +56,7 @@ int run_forced(const std::vector<std::string>& args);
 int run_simulate(const std::vector<std::string>& args);
 int run_random(const std::vector<std::string>& args);
 int run_validate(const std::vector<std::string>& args);
+int run_keys(const std::vector<std::string>& args);
 int run_shoot(const std::vector<std::string>& args);
 
 // STEM for a case file path/STEM.ini.

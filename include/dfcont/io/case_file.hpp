@@ -39,9 +39,16 @@ class CaseConfig {
   void require(bool ok, const std::string& key, double value, const std::string& what) const;
   // Throws if any key of the file or any override was not taken.
   void finish() const;
+  // Every key the readers asked for that has a value: given (file or --set) or their default.
+  struct KeyUse {
+    std::string key, value;
+    bool is_default;
+  };
+  std::vector<KeyUse> uses() const;
 
  private:
   std::optional<std::string> lookup(const std::string& key);
+  void defaulted(const std::string& key, const std::string& value);
   std::string path_;
   std::vector<std::string> order_;                 // keys in file order
   std::map<std::string, std::string> values_;      // file values after full-key overrides
@@ -49,6 +56,7 @@ class CaseConfig {
   std::map<std::string, std::string> bare_taken_;  // bare key -> full key that took it
   std::set<std::string> taken_;
   std::set<std::string> overridden_;
+  std::map<std::string, std::string> defaults_;  // key -> the default its reader used
 };
 
 }  // namespace dfcont::io

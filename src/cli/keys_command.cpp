@@ -1,0 +1,36 @@
+// dfcont keys CASE: every key the case's model and sections accept, with its value or default.
+#include <boost/program_options.hpp>
+#include <iostream>
+
+#include "dfcont/analysis/case.hpp"
+#include "dfcont/cli/commands.hpp"
+#include "dfcont/error.hpp"
+
+namespace dfcont::cli {
+
+namespace po = boost::program_options;
+
+int run_keys(const std::vector<std::string>& args) {
+  po::options_description opts("dfcont keys CASE [options]");
+  std::vector<std::string> sets;
+  opts.add_options()("help", "this text")("set", po::value(&sets)->composing(), "override a case key first");
+  std::string case_path;
+  const auto vm = parse_args(args, opts, "case", case_path);
+  if (vm.count("help")) {
+    std::cout << opts << "\nLists every key the case's model and sections read, as the case gives it or\n"
+                         "with the default used (marked), in the case file's INI form.\n"
+                         "Example: dfcont keys cases/wheelset_deadband.ini\n";
+    return 0;
+  }
+  if (case_path.empty()) throw Error("no CASE file given (see dfcont keys --help)");
+  std::string section;
+  for (const auto& k : analysis::case_keys(case_path, sets)) {
+    const auto dot = k.key.rfind('.');
+    const std::string s = dot == std::string::npos ? "" : k.key.substr(0, dot);
+    if (s != section) std::cout << (section.empty() ? "" : "\n") << "[" << s << "]\n", section = s;
+    std::cout << k.key.substr(dot + 1) << " = " << k.value << (k.is_default ? "    # default" : "") << "\n";
+  }
+  return 0;
+}
+
+}  // namespace dfcont::cli
