@@ -105,11 +105,15 @@ TEST(Validation, FixedSpeedRunsShowTheBasin) {
 TEST(Validation, ALinearVerticalLocusIsNotComparedWithTheEquilibrium) {
   // The freight car with viscous damping is linear below flange contact: its DF limit cycles
   // stand on a vertical line at the linear critical speed (seed Fig. 4-5), and exact orbits of
-  // that neutral family collapse onto the equilibrium. No row may count as compared.
+  // that neutral family have no isolated orbit to continue (they collapse onto the equilibrium
+  // or wander off the DF's speed, by rounding). No row may count as compared.
   auto c = load("freight_car_light.ini");
   const auto df = analysis::trace_hunting(c.model, *c.hunting);
   const auto v = analysis::validate_hunting(c.model, *c.hunting, df, c.sim, 4);
   ASSERT_FALSE(v.points.empty());
   EXPECT_EQ(v.comparable, 0);
-  for (const auto& p : v.points) EXPECT_NE(p.reason.find("equilibrium"), std::string::npos) << p.reason;
+  for (const auto& p : v.points) {
+    EXPECT_EQ(p.verdict, "not comparable");
+    EXPECT_FALSE(p.reason.empty());
+  }
 }

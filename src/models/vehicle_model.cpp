@@ -379,7 +379,10 @@ struct Fit {
     else {
       Eigen::Matrix3d A;
       Eigen::Vector3d r;
-      for (int i = 0; i < 3; ++i) A.row(i) << 1.0, p[i], 1.0 / p[i], r(i) = v[i];
+      for (int i = 0; i < 3; ++i) {
+        A.row(i) << 1.0, p[i], 1.0 / p[i];
+        r(i) = v[i];
+      }
       const Eigen::Vector3d x = A.fullPivLu().solve(r);
       a = model::Affine(std::abs(x(0)) < 1e-14 * s ? 0.0 : x(0), std::abs(x(1) * p[0]) < 1e-14 * s ? 0.0 : x(1),
                         std::abs(x(2) / p[0]) < 1e-14 * s ? 0.0 : x(2));
