@@ -1,6 +1,7 @@
 #include "dfcont/io/text.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <vector>
 
 #include <cstdio>
@@ -76,6 +77,11 @@ std::string closest(const std::string& word, const std::vector<std::string>& can
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates) {
   const std::string c = closest(word, candidates);
   return c.empty() ? "" : " (did you mean '" + c + "'?)";
+}
+
+bool is_name(const std::string& s) {
+  return !s.empty() && std::isalpha(static_cast<unsigned char>(s[0])) &&
+         std::all_of(s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
 }
 
 std::string trim(const std::string& s) {

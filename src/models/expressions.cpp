@@ -17,12 +17,6 @@ namespace dfcont::models {
 namespace {
 using io::trim;
 
-bool is_number(const std::string& t) {
-  if (t.empty()) return false;
-  char* end = nullptr;
-  std::strtod(t.c_str(), &end);
-  return end == t.c_str() + t.size();
-}
 }  // namespace
 
 KeyLocator::KeyLocator(const std::string& path) : path_(path) {
@@ -55,9 +49,7 @@ std::string KeyLocator::comment(const std::string& key) const {
 }
 
 void SymbolTable::declare(const std::string& name, const std::string& kind, const std::string& where) {
-  const bool word = !name.empty() && (std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_') &&
-                    std::all_of(name.begin(), name.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
-  if (!word) throw Error(where + ": the name '" + io::shown(name) + "' is not a name (letters, digits and '_', starting with a letter)");
+  if (!io::is_name(name)) throw Error(where + ": the name '" + io::shown(name) + "' is not a name (letters, digits and '_', starting with a letter)");
   if (slots_.count(name))
     throw Error(where + ": the name '" + name + "' is already a " + kinds_.at(name) + " of this model");
   slots_[name] = 0.0;
@@ -92,10 +84,6 @@ struct CompiledExpression {
 };
 
 namespace {
-bool is_name(const std::string& t) {
-  return !t.empty() && (std::isalpha(static_cast<unsigned char>(t[0])) || t[0] == '_') &&
-         std::all_of(t.begin(), t.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
-}
 
 std::shared_ptr<CompiledExpression> compile(SymbolTable& table, const std::string& text,
                                             const std::function<void(const std::string&)>& fail) {
@@ -112,7 +100,7 @@ std::shared_ptr<CompiledExpression> compile(SymbolTable& table, const std::strin
       fail("uses '" + name + "', which is not defined" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
     }
   };
-  if (is_name(t) && t[0] != '_') {
+  if (io::is_name(t)) {
     declared(t);
     c->symbol = &table.slot(t);
     c->uses = {t};
@@ -176,8 +164,8 @@ ParameterTable::ParameterTable(io::CaseConfig& cfg, const KeyLocator& keys, Symb
     const std::string where = keys.where("parameters." + name);
     table.declare(name, "parameter", where);
     const std::string t = trim(text);
-    if (is_number(t)) {
-      const double v = std::strtod(t.c_str(), nullptr);
+    double v = 0.0;
+    if (io::parse_double(t, v)) {
       if (!std::isfinite(v)) throw Error(where + " = '" + io::shown(t) + "' is not finite");
       const std::string comment = keys.comment("parameters." + name);
       const std::string unit = comment.substr(0, comment.find_first_of(",;"));

@@ -207,9 +207,7 @@ namespace {
 std::vector<std::string> names(const io::CaseConfig& cfg, const std::string& key, const std::string& text) {
   std::vector<std::string> out;
   for (const auto& d : split(text, ',')) {
-    const bool word = !d.empty() && std::isalpha(static_cast<unsigned char>(d[0])) &&
-                      std::all_of(d.begin(), d.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
-    if (!word)
+    if (!io::is_name(d))
       throw Error(cfg.where() + ": key '" + key + "' has the name '" + io::shown(d) +
                   "' (names are letters, digits and '_', starting with a letter)");
     if (std::find(out.begin(), out.end(), d) != out.end())

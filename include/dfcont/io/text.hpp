@@ -15,6 +15,9 @@ std::string shown(const std::string& s);
 std::size_t control_byte(const std::string& s);
 // `s` without leading and trailing spaces, tabs and carriage returns.
 std::string trim(const std::string& s);
+// A name for a DOF, input or parameter: a letter, then letters, digits and '_' (it can head a CSV
+// column, be a JSON key and a muParser variable).
+bool is_name(const std::string& s);
 // The candidate nearest to `word` by edit distance, when near enough to be a likely misspelling
 // (at most a third of its letters, at least 2 edits allowed); "" otherwise.
 std::string closest(const std::string& word, const std::vector<std::string>& candidates);
