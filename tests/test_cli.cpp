@@ -34,8 +34,10 @@ TEST(Cli, MisspellingsGetSuggestionsAndAbbreviationsAreRejected) {
   EXPECT_NE(err.find("unknown option '--ipop' (did you mean '--ipopt'?)"), std::string::npos) << err;
   EXPECT_EQ(run("hunting " + c + " --qiet", &err), 2);
   EXPECT_NE(err.find("did you mean '--quiet'?"), std::string::npos) << err;
-  EXPECT_EQ(run("hunting " + c + " --set hunting.p_mx=300", &err), 2);  // a key the reader asks for
+  const fs::path none = fs::temp_directory_path() / ("dfcont_bad_" + std::to_string(::getpid())) / "deeper";
+  EXPECT_EQ(run("hunting " + c + " --set hunting.p_mx=300 --out " + none.string(), &err), 2);  // a key the reader asks for
   EXPECT_NE(err.find("did you mean 'hunting.p_max'?"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(none.parent_path())) << "bad input left a directory behind";
   EXPECT_EQ(run("hunting " + c + " --set A_strat=0.01", &err), 2);
   EXPECT_NE(err.find("did you mean 'A_start'?"), std::string::npos) << err;
 }

@@ -33,9 +33,10 @@ class Fold : public Monitor {
   std::string name() const override { return "fold in " + name_; }
   double test(const Sample& s, const Sample&, const Sample&) const override { return s.tangent(i_); }
   // A branch running straight across the unknown (a linear system's vertical line of limit
-  // cycles) has that tangent component at rounding level: its sign flips are not folds.
+  // cycles) has that tangent component at rounding level: its sign is noise, so neither a flip
+  // along the line nor the corner where the branch leaves it is a fold.
   bool crossed(const Sample& a, const Sample& b) const override {
-    return Monitor::crossed(a, b) && std::max(std::abs(a.tangent(i_)), std::abs(b.tangent(i_))) > kFlat;
+    return Monitor::crossed(a, b) && std::min(std::abs(a.tangent(i_)), std::abs(b.tangent(i_))) > kFlat;
   }
   static constexpr double kFlat = 1e-9;  // of the unit tangent
 

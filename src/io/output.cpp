@@ -56,17 +56,31 @@ void write_set(const std::vector<std::pair<std::string, std::string>>& files) {
 }
 
 void check_writable(const std::string& dir) {
+  // The outermost directory this probe creates goes again: bad input must leave nothing behind.
+  std::error_code ec;
+  fs::path made;
+  for (fs::path p = fs::absolute(dir, ec); !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
+    made = p;
+    if (p == p.parent_path()) break;
+  }
   ensure_dir(dir);
+  struct Undo {
+    const fs::path& top;
+    ~Undo() {
+      std::error_code e;
+      if (!top.empty()) fs::remove_all(top, e);
+    }
+  } undo{made};
   const std::string probe = tmp_name(dir + "/.dfcont_probe");
   {
     std::ofstream out(probe, std::ios::binary | std::ios::trunc);
     if (!out) throw Error(dir + ": output directory is not writable");
   }
-  std::error_code ec;
   fs::remove(probe, ec);
 }
 
 void claim_output_dir(const std::string& dir, const std::string& command_line) {
+  ensure_dir(dir);
   const std::string stamp = dir + "/.dfcont-run";
   std::ifstream in(stamp);
   std::string previous;

@@ -13,7 +13,9 @@ void write_atomic(const std::string& path, const std::string& content);
 // A set of files (path, content) written together: every temporary file is complete before the
 // first is renamed into place; a failed write removes all temporaries and replaces nothing.
 void write_set(const std::vector<std::pair<std::string, std::string>>& files);
-// Creates `dir` if needed and checks a file can be written there (before a long computation).
+// Checks that `dir` can be made and a file written there (before a long computation); a
+// directory it had to make is removed again, so bad input leaves nothing (the run makes it when
+// it claims it).
 void check_writable(const std::string& dir);
 // Claims `dir` for one run: a stamp file records the command line that writes there; a directory
 // stamped by a different command line is never silently replaced (error naming both). The same
