@@ -38,6 +38,11 @@ if(NOT MUPARSER_FOUND)
   message(FATAL_ERROR "dfcont needs muParser: install the Debian package 'libmuparser-dev'")
 endif()
 
+find_package(nlohmann_json 3 QUIET)
+if(NOT nlohmann_json_FOUND)
+  message(FATAL_ERROR "dfcont needs nlohmann/json: install the Debian package 'nlohmann-json3-dev'")
+endif()
+
 set(DFCONT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
 # ASan + UBSan for every target (CI runs the fast tests under it); aborts on the first report.
@@ -72,6 +77,8 @@ target_compile_definitions(dfcont PUBLIC DFCONT_VERSION="${PROJECT_VERSION}"
 target_link_libraries(dfcont PUBLIC Eigen3::Eigen Boost::program_options
   SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
   SUNDIALS::sunlinsoldense_shared PkgConfig::IPOPT PkgConfig::MUPARSER)
+# Reading result files back (dfcont plot) only.
+target_link_libraries(dfcont PRIVATE nlohmann_json::nlohmann_json)
 
 # The commit the build was configured from, for the provenance of every summary.json.
 execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} rev-parse --short HEAD OUTPUT_VARIABLE DFCONT_COMMIT

@@ -1,6 +1,6 @@
 # Sourced by setup.sh and test.sh: installs the Debian packages dfcont builds with, if missing.
 DFCONT_PACKAGES="cmake g++ make pkg-config libeigen3-dev libsundials-dev coinor-libipopt-dev \
-libboost-program-options-dev libmuparser-dev libgtest-dev libbenchmark-dev clang-14 libclang-rt-14-dev"
+libboost-program-options-dev libmuparser-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev clang-14 libclang-rt-14-dev librsvg2-bin"
 
 ensure_deps() {
   local missing=()

@@ -315,3 +315,28 @@ TEST(Cli, KeysListsGivenValuesAndDefaults) {
   EXPECT_NE(s.find("[model]\n"), std::string::npos) << s;
   EXPECT_NE(s.find("type = wheelset_deadband\n"), std::string::npos) << s;
 }
+
+TEST(Cli, PlotOverlaysResultsAndRefusesMixedUnits) {
+  // Two hunting loci (V in ft/s, amplitude in ft) share a figure; a Duffing response (omega in
+  // rad/s) does not share its x axis: the error names both.
+  const fs::path base = fs::temp_directory_path() / ("dfcont_plot_cli_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  const std::string cases = std::string(DFCONT_SOURCE_DIR) + "/cases/";
+  ASSERT_EQ(run("hunting " + cases + "wheelset_deadband.ini --quiet --out " + (base / "a").string()), 0);
+  ASSERT_EQ(run("hunting " + cases + "vehicle_wheelset.ini --quiet --out " + (base / "b").string()), 0);
+  ASSERT_EQ(run("forced " + cases + "duffing_hardening.ini --quiet --out " + (base / "d").string()), 0);
+  ASSERT_EQ(run("plot " + (base / "a").string() + " " + (base / "b").string() + " --out " + (base / "p").string()), 0);
+  std::ifstream svg(base / "p" / "plot.svg");
+  std::stringstream ss;
+  ss << svg.rdbuf();
+  EXPECT_NE(ss.str().find("wheelset_deadband (a)"), std::string::npos);
+  EXPECT_NE(ss.str().find("V (ft/s)"), std::string::npos);
+  EXPECT_TRUE(fs::exists(base / "p" / "plot.json"));
+  std::string err;
+  EXPECT_EQ(run("plot " + (base / "a").string() + " " + (base / "d").string() + " --out " + (base / "q").string(), &err), 2);
+  EXPECT_NE(err.find("x is omega (rad/s), but"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(base / "q")) << "a refused plot writes nothing";
+  EXPECT_EQ(run("plot " + (base / "nosuch").string() + " --out " + (base / "r").string(), &err), 2);
+  EXPECT_NE(err.find("summary.json: cannot open"), std::string::npos) << err;
+  fs::remove_all(base);
+}

@@ -64,7 +64,7 @@ core::BranchRecord forced_record(const model::Model& m, const core::Problem& p, 
   const std::string method = o.harmonics ? " (harmonic balance, H = " + std::to_string(o.harmonics->harmonics) + ")" : "";
   r.stability = o.harmonics ? "hill" : "slow flow";
   r.plot = {"Forced response: " + m.name() + method, freq ? "omega" : "input_amplitude", "amplitude", {}, false, false,
-            freq ? "forcing frequency (rad/s)" : "input amplitude",
+            freq ? "forcing frequency" : "input amplitude",
             (o.harmonics ? "first-harmonic amplitude of " : "response amplitude of ") +
                 m.dofs()[static_cast<std::size_t>(o.output_dof)],
             {}};
@@ -169,7 +169,7 @@ void add_speed(core::BranchRecord& r, const ForcedOptions& o) {
   for (auto& row : r.rows)
     row.values.push_back(row.values[kw] * o.speed_wavelength / (2.0 * std::numbers::pi * o.speed_factor));
   r.plot.x = "speed";
-  r.plot.x_label = "speed" + (o.speed_unit.empty() ? std::string() : " (" + o.speed_unit + ")");
+  r.plot.x_label = "speed";
 }
 
 }  // namespace
@@ -231,7 +231,7 @@ core::BranchRecord fold_curve(const model::Model& m, const ForcedOptions& o) {
                  core::bound_monitor(su.ifree, o.w_min, o.w_max, "frequency"),
                  core::bound_monitor(fp.index_second(), 0.0, AR_hi, "input amplitude")};
   core::BranchRecord r = core::make_record(fp, "forced_fold_curve", m.name(), m.units(), "folds", "folds", co.tol);
-  r.plot = {"Jump region: " + m.name(), "omega", "input_amplitude", {}, false, false, "forcing frequency (rad/s)",
+  r.plot = {"Jump region: " + m.name(), "omega", "input_amplitude", {}, false, false, "forcing frequency",
             "input amplitude", {}};
   VectorXd d = VectorXd::Zero(fp.dim());
   d(fp.index_second()) = 1.0;

@@ -57,6 +57,7 @@ RandomOptions RandomOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   o.psd_w_min = cfg.num(k + "psd_w_min", o.psd_w_min);
   o.psd_w_max = cfg.num(k + "psd_w_max", o.psd_w_max);
   o.psd_points = cfg.integer(k + "psd_points", o.psd_points);
+  o.rel_tol = cfg.num(k + "rel_tol", o.rel_tol);
   o.input_units = cfg.text(k + "input_units", o.input_units);
   o.mc_samples = cfg.integer(k + "mc_samples", o.mc_samples);
   o.mc_duration = cfg.num(k + "mc_duration", o.mc_duration);
@@ -71,6 +72,7 @@ RandomOptions RandomOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   need(static_cast<int>(o.input.shape.size()) == m.ni(), "shape", double(o.input.shape.size()), "entries: one per input");
   need(o.psd_w_min > 0 && o.psd_w_max > o.psd_w_min, "psd_w_max", o.psd_w_max, "must exceed psd_w_min > 0");
   need(o.psd_points >= 2, "psd_points", o.psd_points, "must be >= 2");
+  need(o.rel_tol >= 1e-14 && o.rel_tol <= 1e-3, "rel_tol", o.rel_tol, "must be in [1e-14, 1e-3]");
   need(o.mc_samples >= 2, "mc_samples", o.mc_samples, "must be >= 2");
   need(o.mc_duration > 0, "mc_duration", o.mc_duration, "must be > 0");
   need(o.mc_step > 0 && o.mc_step < o.mc_duration, "mc_step", o.mc_step, "must be in (0, mc_duration)");
@@ -88,7 +90,8 @@ RandomResult random_response(const model::Model& m, const RandomOptions& o) {
                 (ev.front().imag() >= 0 ? " + " : " - ") + fmt(std::fabs(ev.front().imag())) +
                 "j): a stationary random response needs damping");
   RandomResult r;
-  const problems::RandomResponse rr(m, o.input, o.hysteresis);
+  problems::RandomResponse rr(m, o.input, o.hysteresis);
+  rr.set_rel_tol(o.rel_tol);
   r.unknowns = rr.unknowns();
   // Substitution contracts slowly (factor ~0.9 for the Duffing case): give it room.
   const int max_iter = o.substitution ? 2000 : 100;
@@ -121,7 +124,8 @@ class RandomFixedPoint : public core::Problem {
   void residual(const Eigen::VectorXd& x, Eigen::VectorXd& F) const override {
     model::Model m = m_;  // the matrices depend on the parameter: rebuild at x(k)
     m.set_parameter_value(x(k_));
-    const problems::RandomResponse rr(m, o_.input, o_.hysteresis);
+    problems::RandomResponse rr(m, o_.input, o_.hysteresis);
+    rr.set_rel_tol(o_.rel_tol);
     const Eigen::VectorXd s = x.head(k_).array().exp().matrix();
     F = rr.frequency(s).array().log().matrix() - x.head(k_);
   }
@@ -197,6 +201,28 @@ std::string identifier(const std::string& label) {
 }
 }  // namespace
 
+// One-sided PSD unit of a quantity in `u`: u^2/(rad/s), "(ft/s^2)^2/(rad/s)".
+std::string psd_unit(const std::string& u) {
+  if (u.empty()) return "1/(rad/s)";
+  const bool compound = u.find_first_of("/ *") != std::string::npos;
+  return (compound ? "(" + u + ")" : u) + "^2/(rad/s)";
+}
+
+// The unit of an element's input z = c x + d x': that of the DOFs it combines when they share
+// one, else "".
+std::string input_unit(const model::Model& m, const model::ElementTerm& e) {
+  std::string u;
+  bool first = true;
+  for (int j = 0; j < m.n(); ++j) {
+    const auto i = static_cast<std::size_t>(j);
+    if (e.c[i].is_zero() && e.d[i].is_zero()) continue;
+    const std::string uj = e.c[i].is_zero() ? (m.dof_unit(j).empty() ? "" : m.dof_unit(j) + "/s") : m.dof_unit(j);
+    if (!first && uj != u) return "";
+    u = uj, first = false;
+  }
+  return u;
+}
+
 core::BranchRecord random_record(const model::Model& m, const RandomOptions& o, const RandomResult& res) {
   core::BranchRecord r;
   r.analysis = "random";
@@ -205,11 +231,12 @@ core::BranchRecord random_record(const model::Model& m, const RandomOptions& o, 
   r.table = "psd";
   r.plot_file = "psd";
   r.columns = {{"omega", "rad/s"}};
-  for (const auto& d : m.dofs()) r.columns.push_back({"S_" + d, "(unit)^2/(rad/s)"});
-  for (const auto& d : m.dofs()) r.columns.push_back({"S_" + d + "_ddot", "(unit/s^2)^2/(rad/s)"});
-  for (const auto& e : m.elements) r.columns.push_back({"S_input_" + e.element->name(), "(unit)^2/(rad/s)"});
-  r.plot = {"Response PSD: " + m.name(), "omega", "S_" + m.dofs().front(), {}, true, true, "frequency (rad/s)",
-            "PSD of the DOFs, one-sided", {}};
+  for (int j = 0; j < m.n(); ++j) r.columns.push_back({"S_" + m.dofs()[j], psd_unit(m.dof_unit(j))});
+  for (int j = 0; j < m.n(); ++j)
+    r.columns.push_back({"S_" + m.dofs()[j] + "_ddot", psd_unit(m.dof_unit(j).empty() ? "1/s^2" : m.dof_unit(j) + "/s^2")});
+  for (const auto& e : m.elements) r.columns.push_back({"S_input_" + e.element->name(), psd_unit(input_unit(m, e))});
+  r.plot = {"Response PSD: " + m.name(), "omega", "S_" + m.dofs().front(), {}, true, true, "frequency",
+            "one-sided PSD", {}};
   for (std::size_t j = 1; j < m.dofs().size(); ++j) r.plot.extra_y.push_back("S_" + m.dofs()[j]);
   for (std::size_t i = 0; i < res.psd_w.size(); ++i) {
     core::Row row;

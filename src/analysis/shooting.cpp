@@ -37,6 +37,8 @@ Shooter::Shooter(const model::Model& m, const ShootOptions& o, const simulation:
   s.flow.integrator.atol = o.atol;
   s.states = state_names(m, ode);
   s.recorded = m.n();
+  s.state_units = m.dof_units;
+  for (const auto& u : m.dof_units) s.state_units.push_back(u.empty() ? "1/s" : u + "/s");
   if (s.autonomous) {
     s.parameter = m.parameter(), s.parameter_unit = unit_of(m, m.parameter());
   } else if (continued == simulation::HybridOde::Continued::frequency) {

@@ -58,11 +58,11 @@ int run_df(const std::vector<std::string>& args) {
   opts.add_options()("help", "this text")("list", "list element kinds and their parameters")(
       "set", po::value(&sets)->composing(), "element parameter name=value (repeatable)")(
       "out", po::value(&out_dir), "output directory (default out/df/ELEMENT)")(
-      "amin", po::value(&amin), "smallest amplitude (default amax/200)")(
-      "amax", po::value(&amax), "largest amplitude (default 5x the largest breakpoint)")(
-      "points", po::value(&points)->default_value(200), "number of amplitudes")(
-      "omega", po::value(&omega)->default_value(1.0), "frequency w for rate-dependent elements")(
-      "bias", po::value(&bias)->default_value(0.0), "input bias B (bias + sinusoid DF)")(
+      "amin", po::value(&amin), "smallest amplitude, element input units (default amax/200)")(
+      "amax", po::value(&amax), "largest amplitude, element input units (default 5x the largest breakpoint)")(
+      "points", po::value(&points)->default_value(200), "number of amplitudes (spaced logarithmically when amax/amin >= 10)")(
+      "omega", po::value(&omega)->default_value(1.0), "frequency w for rate-dependent elements, rad/s")(
+      "bias", po::value(&bias)->default_value(0.0), "input bias B, element input units (bias + sinusoid DF)")(
       "quiet", "no progress on stderr");
   const po::variables_map vm = parse_args(args, opts, "element", kind);
   if (vm.count("help")) {
@@ -96,8 +96,10 @@ int run_df(const std::vector<std::string>& args) {
   io::Series rg{{}, {}, "Gaussian gain vs sigma", io::palette(2)};
   io::Series num{{}, {}, "numeric path", "#000000", false, true};
   double max_q = 0.0;
+  const bool log_spacing = amax / amin >= 10.0;  // amplitudes spanning a decade or more: a log axis
   for (int i = 0; i < points; ++i) {
-    const double A = amin + (amax - amin) * i / (points - 1);
+    const double f = static_cast<double>(i) / (points - 1);
+    const double A = log_spacing ? amin * std::pow(amax / amin, f) : amin + (amax - amin) * f;
     const BiasSineDF d = bias == 0.0 ? BiasSineDF{e->didf(0.0, A, omega).mean, e->sidf(A, omega)}
                                      : e->didf(bias, A, omega);
     const BiasSineDF n = numeric_didf(*e, bias, A, omega);
@@ -112,7 +114,9 @@ int run_df(const std::vector<std::string>& args) {
   }
   if (!quiet) std::cerr << "\n";
   io::SvgPlot plot("Describing function of " + kind + (bias != 0.0 ? " (bias " + fmt(bias) + ")" : ""),
-                   "amplitude A (Gaussian: sigma)", "gain");
+                   "amplitude A of the element input (Gaussian: sigma), input units",
+                   "gain N, output units per input unit");
+  plot.log_x(log_spacing);
   plot.add(np);
   if (max_q > 0.0) plot.add(nq);
   if (!rg.x.empty()) plot.add(rg);

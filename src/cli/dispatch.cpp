@@ -32,21 +32,22 @@ const std::vector<Command>& commands() {
       {"shoot", "exact periodic orbits by shooting, continued from the DF branch: Floquet multipliers, folds", run_shoot},
       {"validate", "DF results against simulation: points along a branch, ramp-down, frequency sweeps", run_validate},
       {"keys", "every key a case's model and sections accept, with its value or default", run_keys},
+      {"plot", "several result directories on one figure (loci, responses, PSDs), a colour each", run_plot},
   };
   return list;
 }
 
-boost::program_options::variables_map parse_args(const std::vector<std::string>& args,
+namespace {
+// Parses with the positional arguments in `hidden`; abbreviations are not accepted (--ipop must
+// not run as --ipopt) and a misspelling gets a suggestion.
+boost::program_options::variables_map store_args(const std::vector<std::string>& args,
                                                  const boost::program_options::options_description& opts,
-                                                 const std::string& positional_name, std::string& positional) {
+                                                 const boost::program_options::options_description& hidden,
+                                                 const boost::program_options::positional_options_description& pos) {
   namespace po = boost::program_options;
-  po::options_description hidden, all;
-  hidden.add_options()(positional_name.c_str(), po::value(&positional));
-  po::positional_options_description pos;
-  pos.add(positional_name.c_str(), 1);
+  po::options_description all;
   all.add(opts).add(hidden);
   po::variables_map vm;
-  // Abbreviations are not accepted (--ipop must not run as --ipopt); a misspelling gets a suggestion.
   const int style = po::command_line_style::default_style & ~po::command_line_style::allow_guessing;
   try {
     po::store(po::command_line_parser(args).options(all).positional(pos).style(style).run(), vm);
@@ -57,6 +58,29 @@ boost::program_options::variables_map parse_args(const std::vector<std::string>&
   }
   po::notify(vm);
   return vm;
+}
+}  // namespace
+
+boost::program_options::variables_map parse_args(const std::vector<std::string>& args,
+                                                 const boost::program_options::options_description& opts,
+                                                 const std::string& positional_name, std::string& positional) {
+  namespace po = boost::program_options;
+  po::options_description hidden;
+  hidden.add_options()(positional_name.c_str(), po::value(&positional));
+  po::positional_options_description pos;
+  pos.add(positional_name.c_str(), 1);
+  return store_args(args, opts, hidden, pos);
+}
+
+boost::program_options::variables_map parse_args(const std::vector<std::string>& args,
+                                                 const boost::program_options::options_description& opts,
+                                                 const std::string& positional_name, std::vector<std::string>& positionals) {
+  namespace po = boost::program_options;
+  po::options_description hidden;
+  hidden.add_options()(positional_name.c_str(), po::value(&positionals)->composing());
+  po::positional_options_description pos;
+  pos.add(positional_name.c_str(), -1);
+  return store_args(args, opts, hidden, pos);
 }
 
 std::optional<CaseArgs> parse_case_args(const std::string& command, const std::vector<std::string>& args,

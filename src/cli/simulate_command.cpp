@@ -1,4 +1,5 @@
 // dfcont simulate CASE: time integration of the case's model (the exact nonlinear equations).
+#include <algorithm>
 #include <boost/program_options.hpp>
 #include <cmath>
 #include <iostream>
@@ -72,8 +73,29 @@ int run_simulate(const std::vector<std::string>& args) {
     if (!vm.count("quiet") && k % (samples / 10 == 0 ? 1 : samples / 10) == 0 && k > 0)
       std::cerr << "simulate: t = " << in.t() << " of " << t_end << " (" << in.events() << " switching events)\n";
   }
-  io::SvgPlot plot("Time history: " + m.name(), "time (s)", "DOF (" + m.units() + ")");
-  for (auto& s : series) plot.add(s);
+  // One panel per unit (lateral displacements and yaw angles do not share an axis), labelled
+  // with its DOFs.
+  std::vector<std::string> units, names;
+  std::vector<int> panel(static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j) {
+    const std::string& u = m.dof_unit(j);
+    const auto k = static_cast<std::size_t>(std::find(units.begin(), units.end(), u) - units.begin());
+    if (k == units.size()) units.push_back(u), names.push_back("");
+    names[k] += (names[k].empty() ? "" : ", ") + m.dofs()[static_cast<std::size_t>(j)];
+    panel[static_cast<std::size_t>(j)] = static_cast<int>(k);
+  }
+  auto label = [&](std::size_t k) {
+    const bool angle = units[k] == "rad" || units[k] == "deg";
+    const bool few = std::count(names[k].begin(), names[k].end(), ',') < 3;
+    return io::axis_label(few ? names[k] : angle ? "angles" : "displacements", units[k]);
+  };
+  io::SvgPlot plot("Time history: " + m.name(), "time (s)", label(0));
+  for (std::size_t k = 1; k < units.size(); ++k) plot.add_panel(label(k));
+  for (int j = 0; j < n; ++j) {
+    auto& s = series[static_cast<std::size_t>(j)];
+    s.panel = panel[static_cast<std::size_t>(j)];
+    plot.add(s);
+  }
   io::ensure_dir(out_dir);
   io::write_atomic(out_dir + "/timehistory.csv", csv.str());
   io::write_atomic(out_dir + "/timehistory.svg", plot.str());

@@ -1,4 +1,5 @@
 // dfcont validate CASE: the case's DF branch against simulation of the same model.
+#include <algorithm>
 #include <boost/program_options.hpp>
 #include <cmath>
 #include <iostream>
@@ -97,8 +98,12 @@ io::Json summary(const model::Model& m, const std::string& analysis, const analy
 std::string plot(const model::Model& m, const std::string& analysis, const analysis::Validation& v,
                  const std::vector<io::CurvePoint>& branch, const std::string& exact_y) {
   const bool hunt = analysis == "hunting";
+  const std::string dof = exact_y.substr(3);  // "h1_y_w"
+  const auto j = std::find(m.dofs().begin(), m.dofs().end(), dof) - m.dofs().begin();
+  const std::string p_unit = m.parameters().has(m.parameter()) ? m.parameters().at(m.parameter()).unit : "";
   io::SvgPlot p("Validation: " + m.name() + " (DF against exact periodic orbits)",
-                hunt ? m.parameter() + " (" + m.units() + ")" : "frequency (rad/s)", "first-harmonic amplitude");
+                hunt ? io::axis_label(m.parameter(), p_unit) : "forcing frequency (rad/s)",
+                io::axis_label("first-harmonic amplitude of " + dof, j < m.n() ? m.dof_unit(static_cast<int>(j)) : ""));
   io::add_stability_runs(p, branch, "DF stable", "DF unstable", "#7f7f7f", "#b0b0b0");
   std::vector<io::CurvePoint> ex;
   if (!v.exact.rows.empty()) {

@@ -1,11 +1,19 @@
 #include "dfcont/io/output.hpp"
 
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "dfcont/error.hpp"
+
+extern char** environ;
 
 namespace dfcont::io {
 
@@ -28,6 +36,64 @@ void write_tmp(const std::string& path, const std::string& content) {
     throw Error(path + ": write failed (disk full?)");
   }
 }
+
+// Every file of the set is complete before the first is replaced.
+void rename_all(const std::vector<std::pair<std::string, std::string>>& files) {
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    std::error_code ec;
+    fs::rename(tmp_name(files[i].first), files[i].first, ec);
+    if (ec) {
+      for (std::size_t j = i; j < files.size(); ++j) fs::remove(tmp_name(files[j].first), ec);
+      throw Error(files[i].first + ": cannot rename temporary file: " + ec.message() +
+                  (i > 0 ? " (the set is incomplete: " + std::to_string(i) + " of " + std::to_string(files.size()) +
+                               " files replaced)"
+                         : ""));
+    }
+  }
+}
+
+// rsvg-convert (librsvg2-bin) renders svg to png; false when it is missing or fails.
+bool rsvg_convert(const std::string& svg, const std::string& png) {
+  const char* env = std::getenv("DFCONT_PNG");
+  if (env && std::string(env) == "0") return false;
+  std::string a0 = "rsvg-convert", a1 = "-o", a2 = png, a3 = svg;
+  char* argv[] = {a0.data(), a1.data(), a2.data(), a3.data(), nullptr};
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);  // its warnings are not ours
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, "rsvg-convert", &fa, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) return false;
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return false;
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+// The PNG of every SVG in the set, rendered from its temporary file; a PNG that cannot be made is
+// left out (and any old one removed, so a PNG never shows an older result than its SVG).
+std::vector<std::pair<std::string, std::string>> with_pngs(const std::vector<std::pair<std::string, std::string>>& files) {
+  std::vector<std::pair<std::string, std::string>> pngs;
+  static bool warned = false;
+  for (const auto& [path, content] : files) {
+    if (path.size() < 4 || path.compare(path.size() - 4, 4, ".svg") != 0) continue;
+    const std::string png = path.substr(0, path.size() - 4) + ".png";
+    if (rsvg_convert(tmp_name(path), tmp_name(png))) {
+      pngs.push_back({png, ""});
+      continue;
+    }
+    std::error_code ec;
+    fs::remove(tmp_name(png), ec);
+    fs::remove(png, ec);
+    const char* env = std::getenv("DFCONT_PNG");
+    if (!warned && !(env && std::string(env) == "0")) {
+      std::cerr << "note: no PNG for " << path << " (rsvg-convert from librsvg2-bin not found or failed); SVG only\n";
+      warned = true;
+    }
+  }
+  return pngs;
+}
 }  // namespace
 
 void write_atomic(const std::string& path, const std::string& content) { write_set({{path, content}}); }
@@ -41,19 +107,12 @@ void write_set(const std::vector<std::pair<std::string, std::string>>& files) {
     for (std::size_t i = 0; i < written; ++i) fs::remove(tmp_name(files[i].first), ec);
     throw;
   }
-  // Every file of the set is complete before the first is replaced.
-  for (std::size_t i = 0; i < files.size(); ++i) {
-    std::error_code ec;
-    fs::rename(tmp_name(files[i].first), files[i].first, ec);
-    if (ec) {
-      for (std::size_t j = i; j < files.size(); ++j) fs::remove(tmp_name(files[j].first), ec);
-      throw Error(files[i].first + ": cannot rename temporary file: " + ec.message() +
-                  (i > 0 ? " (the set is incomplete: " + std::to_string(i) + " of " + std::to_string(files.size()) +
-                               " files replaced)"
-                         : ""));
-    }
-  }
+  const auto pngs = with_pngs(files);
+  std::vector<std::pair<std::string, std::string>> all = files;
+  all.insert(all.end(), pngs.begin(), pngs.end());
+  rename_all(all);
 }
+
 
 void check_writable(const std::string& dir) {
   // The outermost directory this probe creates goes again: bad input must leave nothing behind.

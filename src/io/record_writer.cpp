@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "dfcont/error.hpp"
 #include "dfcont/io/svg_plot.hpp"
@@ -21,11 +22,22 @@ std::vector<std::string> diagnostic_names(const core::BranchRecord& r) {
   return {};
 }
 
+// A number for a plot label: four significant digits.
+std::string short_num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
 bool has_stability(const core::BranchRecord& r) { return !r.stability.empty(); }
 
-std::string label_of(const core::Column& c) { return c.unit.empty() ? c.name : c.name + " (" + c.unit + ")"; }
 
 }  // namespace
+
+std::string point_label(std::string kind, const std::string& x_name, double x, const std::string& x_unit) {
+  std::replace(kind.begin(), kind.end(), '_', ' ');
+  return kind + " at " + x_name + " = " + short_num(x) + (x_unit.empty() ? "" : " " + x_unit);
+}
 
 std::string record_csv(const core::BranchRecord& r) {
   const bool st = has_stability(r);
@@ -100,61 +112,133 @@ Json record_json(const core::BranchRecord& r) {
   }
   j.set("branches", br);
   j.set("rows", r.rows.size());
+  // How the plot was drawn: `dfcont plot` overlays records from it.
+  const core::PlotSpec& p = r.plot;
+  Json extra = Json::array();
+  for (const auto& e : p.extra_y) extra.push(e);
+  j.set("plot", Json::object()
+                    .set("file", r.plot_file + ".svg")
+                    .set("table", r.table + ".csv")
+                    .set("title", p.title)
+                    .set("x", p.x)
+                    .set("y", p.y)
+                    .set("extra_y", extra)
+                    .set("x_label", p.x_label.empty() ? p.x : p.x_label)
+                    .set("y_label", p.y_label.empty() ? p.y : p.y_label)
+                    .set("log_x", p.log_x)
+                    .set("log_y", p.log_y));
   return j;
 }
+
+namespace {
+
+std::string special_label(const core::BranchRecord& r, const core::SpecialRecord& s, int kx) {
+  const std::string what = s.kind == core::SpecialKind::event && !s.detail.empty() ? s.detail : core::kind_name(s.kind);
+  const core::Column& c = r.columns[static_cast<std::size_t>(kx)];
+  return point_label(what, c.name, r.rows[s.row].values[static_cast<std::size_t>(kx)], c.unit);
+}
+
+// Several branches with their own descriptions (input amplitudes, H): a colour each.
+bool colour_by_branch(const core::BranchRecord& r) {
+  if (r.branches.size() < 2) return false;
+  for (std::size_t i = 1; i < r.branches.size(); ++i)
+    if (r.branches[i].description != r.branches[0].description) return true;
+  return false;
+}
+
+void add_own_curve(SvgPlot& plot, const core::BranchRecord& r, int kx, int ky) {
+  auto at = [](const core::Row& row, int k) { return row.values[static_cast<std::size_t>(k)]; };
+  const std::string pre = r.series_label.empty() ? "" : r.series_label + " ";
+  if (!colour_by_branch(r)) {
+    std::vector<CurvePoint> pts;
+    for (const core::Row* row : r.points()) pts.push_back({row->branch, at(*row, kx), at(*row, ky), row->spectrum.stable()});
+    add_stability_runs(plot, pts, pre + "stable", pre + "unstable");
+    return;
+  }
+  for (std::size_t b = 0; b < r.branches.size(); ++b) {
+    std::vector<CurvePoint> pts;
+    for (const core::Row* row : r.points())
+      if (row->branch == r.branches[b].id) pts.push_back({row->branch, at(*row, kx), at(*row, ky), row->spectrum.stable()});
+    const std::string& c = palette(b);
+    add_stability_runs(plot, pts, pre + r.branches[b].description, "", c, c);
+  }
+  Series key;  // what dashed means, once for all branches
+  key.label = "unstable (dashed)";
+  key.color = "#555555";
+  key.dashed = true;
+  plot.add(key);
+}
+
+}  // namespace
 
 std::string record_svg(const core::BranchRecord& r) {
   const core::PlotSpec& p = r.plot;
   const int kx = r.column(p.x), ky = r.column(p.y);
-  const std::string lx = p.x_label.empty() ? label_of(r.columns[static_cast<std::size_t>(kx)]) : p.x_label;
-  const std::string ly = p.y_label.empty() ? label_of(r.columns[static_cast<std::size_t>(ky)]) : p.y_label;
-  SvgPlot plot(p.title, lx, p.log_y ? "log10 " + ly : ly);
-  plot.log_x(p.log_x);
-  auto yv = [&](double v) { return p.log_y ? std::log10(std::max(v, 1e-300)) : v; };
+  const core::Column& cx = r.columns[static_cast<std::size_t>(kx)];
+  const core::Column& cy = r.columns[static_cast<std::size_t>(ky)];
+  SvgPlot plot(p.title, axis_label(p.x_label.empty() ? cx.name : p.x_label, cx.unit),
+               axis_label(p.y_label.empty() ? cy.name : p.y_label, cy.unit));
+  plot.log_x(p.log_x).log_y(p.log_y);
   auto at = [](const core::Row& row, int k) { return row.values[static_cast<std::size_t>(k)]; };
   for (const auto& ov : r.overlays) {
     std::vector<CurvePoint> pts;
-    for (const auto& q : ov.points) pts.push_back({q.branch, q.x, yv(q.y), q.stable});
+    for (const auto& q : ov.points) pts.push_back({q.branch, q.x, q.y, q.stable});
     add_stability_runs(plot, pts, ov.label + " stable", ov.label + " unstable", "#7f7f7f", "#b0b0b0");
   }
   if (has_stability(r)) {
-    std::vector<CurvePoint> pts;
-    for (const core::Row* row : r.points())
-      pts.push_back({row->branch, at(*row, kx), yv(at(*row, ky)), row->spectrum.stable()});
-    const std::string pre = r.series_label.empty() ? "" : r.series_label + " ";
-    add_stability_runs(plot, pts, pre + "stable", pre + "unstable");
+    add_own_curve(plot, r, kx, ky);
   } else {
+    // Table columns (PSDs): one panel per unit.
     std::vector<std::string> ys = {p.y};
     ys.insert(ys.end(), p.extra_y.begin(), p.extra_y.end());
+    std::vector<std::string> panel_units = {cy.unit};
+    std::vector<std::size_t> in_panel = {0};  // series so far per panel: colours restart per panel
     for (std::size_t i = 0; i < ys.size(); ++i) {
       const int k = r.column(ys[i]);
+      const std::string& unit = r.columns[static_cast<std::size_t>(k)].unit;
+      auto it = std::find(panel_units.begin(), panel_units.end(), unit);
+      int panel = static_cast<int>(it - panel_units.begin());
+      if (it == panel_units.end()) {
+        panel_units.push_back(unit);
+        panel = plot.add_panel(axis_label(p.y_label.empty() ? "value" : p.y_label, unit));
+        in_panel.push_back(0);
+      }
       Series s;
       s.label = ys[i];
-      s.color = palette(i);
-      for (const core::Row* row : r.points()) s.x.push_back(at(*row, kx)), s.y.push_back(yv(at(*row, k)));
+      s.color = palette(in_panel[static_cast<std::size_t>(panel)]++);
+      s.panel = panel;
+      for (const core::Row* row : r.points()) s.x.push_back(at(*row, kx)), s.y.push_back(at(*row, k));
       plot.add(s);
     }
   }
-  // Special points that coincide (a fold and the stability change it causes) share one marker.
+  // Special points that coincide (a fold and the stability change it causes) share one marker,
+  // labelled by what caused it: a stability change only when nothing else is there.
   std::vector<Marker> marks;
+  std::vector<bool> only_change;
   for (const auto& s : r.specials) {
     if (s.kind == core::SpecialKind::bound) continue;
     const core::Row& row = r.rows[s.row];
-    const std::string what = s.kind == core::SpecialKind::event && !s.detail.empty() ? s.detail : core::kind_name(s.kind);
-    const Marker m{at(row, kx), yv(at(row, ky)), what};
+    const bool change = s.kind == core::SpecialKind::stability_change;
+    const Marker m{at(row, kx), at(row, ky), special_label(r, s, kx)};
     auto same = [&](const Marker& o) {
       return std::fabs(o.x - m.x) <= 1e-3 * std::max(std::fabs(m.x), 1e-300) &&
              std::fabs(o.y - m.y) <= 1e-3 * std::max(std::fabs(m.y), 1e-300);
     };
-    auto it = std::find_if(marks.begin(), marks.end(), same);
-    if (it == marks.end()) marks.push_back(m);
-    else if (it->label.find(m.label) == std::string::npos) it->label += ", " + m.label;
+    const auto it = std::find_if(marks.begin(), marks.end(), same);
+    const auto i = static_cast<std::size_t>(it - marks.begin());
+    if (it == marks.end()) marks.push_back(m), only_change.push_back(change);
+    else if (only_change[i]) it->label = m.label, only_change[i] = change;
+    else if (!change) it->label += "; " + m.label;
     for (const auto& [name, v] : s.values)
-      if (name == "jumps_to_amplitude") plot.arrow({at(row, kx), yv(at(row, ky)), yv(v)});
+      if (name == "jumps_to_amplitude") plot.arrow({at(row, kx), at(row, ky), v});
   }
-  for (const auto& name : p.x_marks)
-    if (const core::Scalar* s = r.result(name); s && s->value) marks.push_back({*s->value, 0.0, name});
   for (const auto& m : marks) plot.mark(m);
+  for (const auto& name : p.x_marks)
+    if (const core::Scalar* s = r.result(name); s && s->value) {
+      std::string text = name;
+      std::replace(text.begin(), text.end(), '_', ' ');
+      plot.reference({*s->value, text + " " + short_num(*s->value) + (s->unit.empty() ? "" : " " + s->unit)});
+    }
   return plot.str();
 }
 

@@ -1,5 +1,7 @@
 #include "dfcont/io/text.hpp"
 
+#include "dfcont/error.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <vector>
@@ -88,6 +90,23 @@ std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t\r");
   if (b == std::string::npos) return "";
   return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
+}
+
+std::vector<std::string> unit_list(const std::string& text, std::size_t n, const std::string& where) {
+  std::vector<std::string> u;
+  if (trim(text).empty()) return std::vector<std::string>(n, "");
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = text.find(',', start);
+    u.push_back(trim(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (u.size() == 1) return std::vector<std::string>(n, u.front());
+  if (u.size() != n)
+    throw Error(where + " has " + std::to_string(u.size()) + " units for " + std::to_string(n) +
+                " items (give one for all or one each)");
+  return u;
 }
 
 }  // namespace dfcont::io

@@ -15,6 +15,7 @@ Model::Model(std::string name, std::vector<std::string> dofs, std::string parame
   K.assign(n, AffineVector(n));
   Bu.assign(n, AffineVector());
   Bd.assign(n, AffineVector());
+  dof_units.assign(n, "");
 }
 
 namespace {
@@ -69,11 +70,23 @@ void Model::set_inputs(std::vector<std::string> names) {
   Bu.assign(dofs_.size(), AffineVector(inputs.size()));
   Bd.assign(dofs_.size(), AffineVector(inputs.size()));
   lag.assign(inputs.size(), Affine());
+  input_units.assign(inputs.size(), "");
+}
+
+std::string Model::input_unit() const {
+  if (input_units.empty()) return "";
+  for (const auto& u : input_units)
+    if (u != input_units.front()) return "";
+  return input_units.front();
 }
 
 void Model::validate() const {
   const std::size_t n = dofs_.size(), ni = inputs.size();
   if (n == 0) throw Error("model '" + name_ + "': no degrees of freedom");
+  if (dof_units.size() != n || input_units.size() != ni)
+    throw Error("model '" + name_ + "': units for " + std::to_string(dof_units.size()) + " DOFs and " +
+                std::to_string(input_units.size()) + " inputs, but it has " + std::to_string(n) + " and " +
+                std::to_string(ni));
   for (const auto& e : elements) {
     if (e.c.size() != n || e.d.size() != n || e.b.size() != n)
       throw Error("model '" + name_ + "': " + e.element->label() + " has input/output vectors of the wrong size");

@@ -96,6 +96,8 @@ Model wheelset_base(const std::string& name, const core::ParameterSet& p) {
   const double f11 = p.get("f11"), f33 = p.get("f33"), a = p.get("a");
   Model m(name, {"y_w", "psi_w"}, "V", "ft, rad, s, lb, slug");
   m.set_inputs({"y_R"});  // lateral track alignment
+  m.dof_units = {"ft", "rad"};
+  m.input_units = {"ft"};
   m.M[0][0] = p.get("M_w");
   m.M[1][1] = p.get("I_wz");
   m.C[0][0] = Affine(0, 0, 2 * f11);
@@ -218,7 +220,10 @@ model::Model build_model(io::CaseConfig& cfg) {
   if (type == "vehicle") return vehicle_model(cfg);
   Source src;
   Model m = [&] {
-    if (type == "matrix") return matrix_model(cfg);
+    if (type == "matrix") {
+      src.parameter_unit = cfg.text("matrix.parameter_unit", "");
+      return matrix_model(cfg);
+    }
     src = builtin_source(cfg, type);
     return src.build(src.params);
   }();

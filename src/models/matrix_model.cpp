@@ -233,6 +233,8 @@ model::Model matrix_model(io::CaseConfig& cfg) {
   const std::vector<std::string> inputs = in_text.empty() ? std::vector<std::string>{} : names(cfg, "matrix.inputs", in_text);
   m.set_inputs(inputs);
   const std::size_t ni = inputs.size();
+  m.dof_units = io::unit_list(cfg.text("matrix.dof_units", ""), n, cfg.where() + ": key 'matrix.dof_units'");
+  m.input_units = io::unit_list(cfg.text("matrix.input_units", ""), ni, cfg.where() + ": key 'matrix.input_units'");
   if (ni > 0) {
     m.Bu = read_matrix(cfg, "matrix.B", n, p, true, ni);
     m.Bd = read_matrix(cfg, "matrix.Bd", n, p, false, ni);

@@ -114,7 +114,7 @@ class Definition {
   KeyLocator keys_;
   SymbolTable table_;
   std::unique_ptr<ParameterTable> params_;
-  std::vector<std::string> dofs_, inputs_;
+  std::vector<std::string> dofs_, inputs_, dof_units_, input_units_;
   std::vector<BodyMass> body_masses_;
   std::vector<Mass> masses_;
   std::vector<Connection> connections_;
@@ -158,6 +158,7 @@ Definition::Definition(io::CaseConfig& cfg) : keys_(cfg.path()) {
       table_.declare(in, "input", keys_.where("model.inputs"));
       inputs_.push_back(in);
     }
+  input_units_ = io::unit_list(cfg.text("model.input_units", ""), inputs_.size(), keys_.where("model.input_units"));
   const std::string lag_text = cfg.text("model.lag", "");
   const auto lag_items = lag_text.empty() ? std::vector<std::string>(inputs_.size(), "0") : split_top(lag_text);
   if (lag_items.size() != inputs_.size())
@@ -184,6 +185,8 @@ void Definition::read_bodies(io::CaseConfig& cfg) {
     if (masses.size() != names.size())
       throw Error(sec.where("mass") + " has " + std::to_string(masses.size()) + " entries for " +
                   std::to_string(names.size()) + " DOFs");
+    const auto units = io::unit_list(sec.take("units").value_or(""), names.size(), sec.where("units"));
+    dof_units_.insert(dof_units_.end(), units.begin(), units.end());
     for (std::size_t j = 0; j < names.size(); ++j) {
       table_.declare(names[j], "dof", sec.where("dofs"));
       dofs_.push_back(names[j]);
@@ -430,6 +433,8 @@ model::Model Definition::build(const core::ParameterSet& values) {
   };
   model::Model m(name, dofs_, parameter, units);
   m.set_inputs(inputs_);
+  m.dof_units = dof_units_;
+  m.input_units = input_units_;
   m.M = matrix(&Snapshot::M, "M", n, dofs_);
   m.C = matrix(&Snapshot::C, "C", n, dofs_);
   m.K = matrix(&Snapshot::K, "K", n, dofs_);

@@ -190,8 +190,12 @@ void ForcedResponse::set_parameter(const std::string& name, double value) {
 }
 
 std::vector<core::Column> ForcedResponse::columns() const {
-  std::vector<core::Column> c = {{"omega", "rad/s"}, {"frequency_hz", "Hz"}, {"input_amplitude", ""}, {"amplitude", ""}};
-  for (const auto& d : m_.dofs()) c.push_back({"amp_" + d, ""}), c.push_back({"phase_deg_" + d, "deg"});
+  std::vector<core::Column> c = {
+      {"omega", "rad/s"}, {"frequency_hz", "Hz"}, {"input_amplitude", m_.input_unit()}, {"amplitude", m_.dof_unit(out_)}};
+  for (int j = 0; j < n_; ++j) {
+    const std::string& d = m_.dofs()[static_cast<std::size_t>(j)];
+    c.push_back({"amp_" + d, m_.dof_unit(j)}), c.push_back({"phase_deg_" + d, "deg"});
+  }
   return c;
 }
 

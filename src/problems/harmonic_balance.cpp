@@ -340,33 +340,37 @@ core::Layout HarmonicBalance::layout() const {
   core::Layout l;
   for (int j = 0; j < n_; ++j) {
     const std::string& d = m_.dofs()[static_cast<std::size_t>(j)];
-    l.add("a0_" + d, "");
+    const std::string& u = m_.dof_unit(j);
+    l.add("a0_" + d, u);
     for (int k = 1; k <= basis_.harmonics(); ++k) {
-      l.add("a" + std::to_string(k) + "_" + d, "");
-      l.add("b" + std::to_string(k) + "_" + d, "");
+      l.add("a" + std::to_string(k) + "_" + d, u);
+      l.add("b" + std::to_string(k) + "_" + d, u);
     }
   }
   if (kind_ == Kind::limit_cycle) {
     l.add("omega", "rad/s");
     l.add(m_.parameter(), m_.parameters().has(m_.parameter()) ? m_.parameters().at(m_.parameter()).unit : "");
   } else {
-    l.add(sweep_ == Sweep::frequency ? "omega" : "input_amplitude", sweep_ == Sweep::frequency ? "rad/s" : "");
+    l.add(sweep_ == Sweep::frequency ? "omega" : "input_amplitude", sweep_ == Sweep::frequency ? "rad/s" : m_.input_unit());
   }
   return l;
 }
 
 std::vector<core::Column> HarmonicBalance::columns() const {
   std::vector<core::Column> c;
+  const std::string& ua = m_.dof_unit(ref_);
   if (kind_ == Kind::limit_cycle)
-    c = {{m_.parameter(), layout()[ip()].unit}, {"amplitude", ""}, {"frequency_hz", "Hz"}, {"omega", "rad/s"}};
+    c = {{m_.parameter(), layout()[ip()].unit}, {"amplitude", ua}, {"frequency_hz", "Hz"}, {"omega", "rad/s"}};
   else
-    c = {{"omega", "rad/s"}, {"frequency_hz", "Hz"}, {"input_amplitude", ""}, {"amplitude", ""}};
-  for (const auto& d : m_.dofs()) {
-    c.push_back({"amp_" + d, ""});
+    c = {{"omega", "rad/s"}, {"frequency_hz", "Hz"}, {"input_amplitude", m_.input_unit()}, {"amplitude", ua}};
+  for (int j = 0; j < n_; ++j) {
+    const std::string& d = m_.dofs()[static_cast<std::size_t>(j)];
+    const std::string& u = m_.dof_unit(j);
+    c.push_back({"amp_" + d, u});
     c.push_back({"phase_deg_" + d, "deg"});
-    c.push_back({"bias_" + d, ""});
-    for (int k = 2; k <= basis_.harmonics(); ++k) c.push_back({"h" + std::to_string(k) + "_" + d, ""});
-    c.push_back({"peak_" + d, ""});
+    c.push_back({"bias_" + d, u});
+    for (int k = 2; k <= basis_.harmonics(); ++k) c.push_back({"h" + std::to_string(k) + "_" + d, u});
+    c.push_back({"peak_" + d, u});
   }
   for (std::size_t e : contacts_) c.push_back({"lift_" + m_.elements[e].element->name(), ""});
   return c;

@@ -220,8 +220,12 @@ void LimitCycle::set_parameter(const std::string& name, double value) {
 
 std::vector<core::Column> LimitCycle::columns() const {
   const core::Layout l = layout();
-  std::vector<core::Column> c = {{m_->parameter(), l[ip()].unit}, {"amplitude", ""}, {"frequency_hz", "Hz"}, {"omega", "rad/s"}};
-  for (const auto& d : m_->dofs()) c.push_back({"amp_" + d, ""}), c.push_back({"phase_deg_" + d, "deg"});
+  std::vector<core::Column> c = {
+      {m_->parameter(), l[ip()].unit}, {"amplitude", m_->dof_unit(ref_)}, {"frequency_hz", "Hz"}, {"omega", "rad/s"}};
+  for (int j = 0; j < n_; ++j) {
+    const std::string& d = m_->dofs()[static_cast<std::size_t>(j)];
+    c.push_back({"amp_" + d, m_->dof_unit(j)}), c.push_back({"phase_deg_" + d, "deg"});
+  }
   return c;
 }
 

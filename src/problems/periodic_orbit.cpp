@@ -154,11 +154,16 @@ std::string PeriodicOrbit::invalid(const VectorXd& x) const {
   return {};
 }
 
+std::string PeriodicOrbit::unit(int state) const {
+  const auto i = static_cast<std::size_t>(state);
+  return i < s_.state_units.size() ? s_.state_units[i] : std::string();
+}
+
 core::Layout PeriodicOrbit::layout() const {
   core::Layout l;
   for (int m = 0; m < M_; ++m)
     for (int i = 0; i < N_; ++i)
-      if (var(m, i) >= 0) l.add(s_.states[static_cast<std::size_t>(i)] + (M_ > 1 ? "@" + std::to_string(m) : ""), "");
+      if (var(m, i) >= 0) l.add(s_.states[static_cast<std::size_t>(i)] + (M_ > 1 ? "@" + std::to_string(m) : ""), unit(i));
   if (s_.autonomous) l.add("period", s_.time_unit);
   l.add(s_.parameter, s_.parameter_unit);
   return l;
@@ -185,8 +190,8 @@ std::vector<std::vector<double>> PeriodicOrbit::orbit(const VectorXd& x, int sam
 
 std::vector<core::Column> PeriodicOrbit::columns() const {
   std::vector<core::Column> c = {{s_.parameter, s_.parameter_unit}, {"period", s_.time_unit}, {"frequency_hz", "Hz"}};
-  for (int i = 0; i < s_.recorded; ++i) c.push_back({"amp_" + s_.states[static_cast<std::size_t>(i)], ""});
-  for (int i = 0; i < s_.recorded; ++i) c.push_back({"h1_" + s_.states[static_cast<std::size_t>(i)], ""});
+  for (int i = 0; i < s_.recorded; ++i) c.push_back({"amp_" + s_.states[static_cast<std::size_t>(i)], unit(i)});
+  for (int i = 0; i < s_.recorded; ++i) c.push_back({"h1_" + s_.states[static_cast<std::size_t>(i)], unit(i)});
   return c;
 }
 

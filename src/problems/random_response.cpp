@@ -142,7 +142,7 @@ VectorXd RandomResponse::integrate(const VectorXd& s, int what) const {
   std::vector<double> cuts;
   for (double w : cuts_) cuts.push_back(std::atan(w / ws));
   numerics::QuadOptions o;
-  o.rel_tol = 1e-12;
+  o.rel_tol = rel_tol_;
   o.abs_tol = 0.0;
   o.max_intervals = 2000;
   const VectorXd v = numerics::integrate_pieces<VectorXd>(f, 0.0, 0.5 * pi, cuts, o);

@@ -17,13 +17,14 @@ struct RandomOptions {
   bool substitution = false;     // the seed's substitution instead of Newton
   double psd_w_min = 0.1, psd_w_max = 100.0;
   int psd_points = 400;
+  double rel_tol = 1e-12;  // of the frequency-domain integrals
   std::string input_units = "input units";
   // Monte Carlo (validate --analysis random): paths, seconds per path, noise knot spacing, seed.
   int mc_samples = 8;
   double mc_duration = 500.0, mc_step = 0.02;
   long mc_seed = 1;
   // [random] keys: input (white | track), Q, class (4 | 5 | 6) or K, w0, shape, hysteresis
-  // (narrowband | auxiliary), solver (newton | substitution), psd_w_min, psd_w_max, psd_points,
+  // (narrowband | auxiliary), solver (newton | substitution), psd_w_min, psd_w_max, psd_points, rel_tol,
   // input_units, mc_samples, mc_duration, mc_step, mc_seed.
   static RandomOptions read(io::CaseConfig& cfg, const model::Model& m);
 };

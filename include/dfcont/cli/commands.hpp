@@ -24,6 +24,10 @@ const std::vector<Command>& commands();
 boost::program_options::variables_map parse_args(const std::vector<std::string>& args,
                                                  const boost::program_options::options_description& opts,
                                                  const std::string& positional_name, std::string& positional);
+// Same, with any number of positional arguments.
+boost::program_options::variables_map parse_args(const std::vector<std::string>& args,
+                                                 const boost::program_options::options_description& opts,
+                                                 const std::string& positional_name, std::vector<std::string>& positionals);
 
 // What every CASE command shares: the case path, --set overrides, --out, --quiet.
 struct CaseArgs {
@@ -58,6 +62,7 @@ int run_random(const std::vector<std::string>& args);
 int run_validate(const std::vector<std::string>& args);
 int run_keys(const std::vector<std::string>& args);
 int run_shoot(const std::vector<std::string>& args);
+int run_plot(const std::vector<std::string>& args);
 
 // STEM for a case file path/STEM.ini.
 std::string case_stem(const std::string& case_path);

@@ -12,6 +12,8 @@ namespace dfcont::io {
 void write_atomic(const std::string& path, const std::string& content);
 // A set of files (path, content) written together: every temporary file is complete before the
 // first is renamed into place; a failed write removes all temporaries and replaces nothing.
+// Each SVG of the set gets its PNG beside it (rsvg-convert, librsvg2-bin) when that is installed
+// (DFCONT_PNG=0: none); a PNG that cannot be made is left out with a note on stderr.
 void write_set(const std::vector<std::pair<std::string, std::string>>& files);
 // Checks that `dir` can be made and a file written there (before a long computation); a
 // directory it had to make is removed again, so bad input leaves nothing (the run makes it when

@@ -12,6 +12,8 @@ namespace dfcont::io {
 std::string record_csv(const core::BranchRecord& r);
 Json record_json(const core::BranchRecord& r);
 std::string record_svg(const core::BranchRecord& r);
+// A special point's plot label: "fold at V = 129.1 ft/s" (kind's '_' shown as spaces).
+std::string point_label(std::string kind, const std::string& x_name, double x, const std::string& x_unit);
 // Writes the three files into `dir` (created); `extra` adds keys to the summary (e.g. Ipopt).
 void write_record(const core::BranchRecord& r, const std::string& dir, const Json& extra = Json());
 

@@ -21,6 +21,9 @@ bool is_name(const std::string& s);
 // The candidate nearest to `word` by edit distance, when near enough to be a likely misspelling
 // (at most a third of its letters, at least 2 edits allowed); "" otherwise.
 std::string closest(const std::string& word, const std::vector<std::string>& candidates);
+// Units of `n` items (DOFs, inputs) from a comma-separated list: one entry for all, or one per
+// item; an error naming `where` (file and key) otherwise. Empty text: n empty units.
+std::vector<std::string> unit_list(const std::string& text, std::size_t n, const std::string& where);
 // " (did you mean 'X'?)" for closest(), or "".
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);
 

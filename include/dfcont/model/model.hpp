@@ -31,6 +31,7 @@ struct Affine {
   Affine(double a, double b, double c) : c0(a), cp(b), cinv(c) {}
   double at(double p) const { return c0 + cp * p + (cinv != 0.0 ? cinv / p : 0.0); }
   double dp(double p) const { return cp - (cinv != 0.0 ? cinv / (p * p) : 0.0); }
+  bool is_zero() const { return c0 == 0.0 && cp == 0.0 && cinv == 0.0; }
 };
 
 using AffineMatrix = std::vector<std::vector<Affine>>;
@@ -79,10 +80,16 @@ class Model {
   std::vector<std::string> data_files;  // resolved paths of the tables the model reads (provenance)
   // Inputs: names; Bu, Bd are n x inputs; lag has one entry per input.
   std::vector<std::string> inputs;
+  // Units of each DOF and input ("ft", "rad"; "" when the case does not say): column headers
+  // and plot axes carry them.
+  std::vector<std::string> dof_units, input_units;
   AffineMatrix Bu, Bd;
   AffineVector lag;
   void set_inputs(std::vector<std::string> names);
   int ni() const { return static_cast<int>(inputs.size()); }
+  const std::string& dof_unit(int j) const { return dof_units[static_cast<std::size_t>(j)]; }
+  // The unit shared by the inputs ("" when they have none or differ).
+  std::string input_unit() const;
 
   // Checks sizes, finiteness and a symmetric positive-definite mass matrix.
   void validate() const;

@@ -28,6 +28,7 @@ struct ShootingSetup {
   bool period_from_parameter = false;  // ... or 2 pi / p (continued in the forcing frequency)
   simulation::FlowOptions flow;
   std::vector<std::string> states;   // a name per state (layout, messages)
+  std::vector<std::string> state_units;  // a unit per state ("" or missing: none given)
   int recorded = 0;                  // the first `recorded` states get amplitude columns (DOFs)
   std::string parameter = "p", parameter_unit, time_unit = "s";
 };
@@ -72,6 +73,7 @@ class PeriodicOrbit : public core::Problem {
   long grazing_last() const { return grazing_; }
 
  private:
+  std::string unit(int state) const;
   simulation::HybridSystem& sys_;
   ShootingSetup s_;
   int N_, M_;

@@ -47,6 +47,8 @@ class RandomResponse {
  public:
   RandomResponse(const model::Model& m, RandomInput in, Hysteresis h = Hysteresis::narrowband);
   const std::vector<Sigma>& unknowns() const { return sig_; }
+  // Relative tolerance of the frequency-domain integrals (default 1e-12).
+  void set_rel_tol(double t) { rel_tol_ = t; }
   // The sigmas the linearized system produces when its DFs are taken at `s`.
   VectorXd lyapunov(const VectorXd& s) const;
   VectorXd frequency(const VectorXd& s) const;
@@ -81,6 +83,7 @@ class RandomResponse {
   const model::Model& m_;
   RandomInput in_;
   Hysteresis hyst_;
+  double rel_tol_ = 1e-12;
   double p_;
   model::Matrices mats_;
   std::vector<Sigma> sig_;
