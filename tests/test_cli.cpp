@@ -309,11 +309,29 @@ TEST(Cli, KeysListsGivenValuesAndDefaults) {
   ASSERT_EQ(rc, 0);
   const std::string s = out.str();
   EXPECT_NE(s.find("[hunting]\n"), std::string::npos) << s;
-  EXPECT_NE(s.find("p_max = 800\n"), std::string::npos) << s;
-  EXPECT_NE(s.find("tol = 1e-12    # default\n"), std::string::npos) << s;
-  EXPECT_NE(s.find("K_y = 12000\n"), std::string::npos) << s;
+  EXPECT_NE(s.find("p_max = 800    # ft/s, upper end of the continuation range\n"), std::string::npos) << s;
+  EXPECT_NE(s.find("tol = 1e-12    # default; Newton residual tolerance"), std::string::npos) << s;
+  EXPECT_NE(s.find("A_max = 0.12    # ft, largest limit-cycle amplitude"), std::string::npos) << s;
+  EXPECT_NE(s.find("K_y = 12000    # lb/ft,"), std::string::npos) << s;
   EXPECT_NE(s.find("[model]\n"), std::string::npos) << s;
-  EXPECT_NE(s.find("type = wheelset_deadband\n"), std::string::npos) << s;
+  EXPECT_NE(s.find("type = wheelset_deadband    # "), std::string::npos) << s;
+}
+
+TEST(Cli, KeysDocumentsEveryKeyOfEveryShippedCase) {
+  // Every key a shipped case reads has a unit or meaning in `dfcont keys` (a comment after it).
+  for (const auto& e : fs::directory_iterator(std::string(DFCONT_SOURCE_DIR) + "/cases")) {
+    if (e.path().extension() != ".ini") continue;
+    std::stringstream out;
+    auto* old = std::cout.rdbuf(out.rdbuf());
+    const int rc = dfcont::cli::dispatch({"keys", e.path().string()});
+    std::cout.rdbuf(old);
+    ASSERT_EQ(rc, 0) << e.path();
+    std::string line;
+    while (std::getline(out, line)) {
+      if (line.find(" = ") == std::string::npos) continue;
+      EXPECT_NE(line.find("    # "), std::string::npos) << e.path().filename() << ": undocumented key: " << line;
+    }
+  }
 }
 
 TEST(Cli, PlotOverlaysResultsAndRefusesMixedUnits) {
@@ -339,4 +357,34 @@ TEST(Cli, PlotOverlaysResultsAndRefusesMixedUnits) {
   EXPECT_EQ(run("plot " + (base / "nosuch").string() + " --out " + (base / "r").string(), &err), 2);
   EXPECT_NE(err.find("summary.json: cannot open"), std::string::npos) << err;
   fs::remove_all(base);
+}
+
+TEST(Cli, HelpExamplesRun) {
+  // The example in each command's --help runs as printed (cases/ paths from the source tree, in
+  // a scratch working directory). shoot's and validate's (about a minute each) are left out: the
+  // same commands on the same case run in the Shooting and Validation tests.
+  const fs::path cwd = fs::temp_directory_path() / ("dfcont_examples_" + std::to_string(::getpid()));
+  fs::remove_all(cwd);
+  fs::create_directories(cwd);
+  const std::string cases = std::string(DFCONT_SOURCE_DIR) + "/cases/";
+  for (const char* c : {"hunting", "forced", "random", "simulate", "df", "keys", "plot"}) {
+    std::stringstream out;
+    auto* old = std::cout.rdbuf(out.rdbuf());
+    const int rc = dfcont::cli::dispatch({c, "--help"});
+    std::cout.rdbuf(old);
+    ASSERT_EQ(rc, 0) << c;
+    const std::string help = out.str();
+    const auto at = help.find("Example: dfcont ");
+    ASSERT_NE(at, std::string::npos) << c << " --help has no example";
+    std::string example = help.substr(at + 16, help.find('\n', at) - at - 16);
+    for (auto p = example.find("cases/"); p != std::string::npos; p = example.find("cases/", p + cases.size()))
+      example.replace(p, 6, cases);
+    if (std::string(c) == "plot") {  // the results it overlays
+      for (const char* k : {"wheelset_deadband", "vehicle_wheelset"})
+        ASSERT_EQ(std::system(("cd " + cwd.string() + " && " + DFCONT_CLI + " hunting " + cases + k + ".ini --quiet >/dev/null").c_str()), 0);
+    }
+    const std::string cmd = "cd " + cwd.string() + " && " + DFCONT_CLI + " " + example + " >/dev/null 2>&1";
+    EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 0) << "dfcont " << example;
+  }
+  fs::remove_all(cwd);
 }

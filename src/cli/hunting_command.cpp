@@ -48,12 +48,12 @@ int run_hunting(const std::vector<std::string>& args) {
       "ipopt", "also find the nonlinear critical speed by Ipopt (min speed over the DF equations)")(
       "two-parameter", po::value(&second),
       "NAME: continue the nonlinear critical speed (lowest fold) in the model parameter NAME")(
-      "range", po::value(&range), "LO,HI of the --two-parameter parameter (default 0 to twice its case value)");
+      "range", po::value(&range), "LO,HI of the --two-parameter parameter, in its unit (default 0 to twice its case value)");
   add_harmonic_options(opts);
   auto a = parse_case_args("hunting", args, opts,
                                  "Writes DIR/branch.csv, DIR/summary.json and DIR/locus.svg;\n"
                                  "with --two-parameter NAME DIR/folds.csv, DIR/summary.json and DIR/folds.svg.\n"
-                                 "Example: dfcont hunting cases/wheelset_deadband.ini --two-parameter F0y --range 0,2000\n");
+                                 "Example: dfcont hunting cases/wheelset_deadband.ini --two-parameter F0y --range 0,2000 --out out/hunting/F0y\n");
   if (!a) return 0;
   harmonic_sets(*a, "hunting");
   analysis::HuntingCase hc = analysis::load_hunting_case(a->case_path, a->sets);

@@ -18,17 +18,21 @@ int run_keys(const std::vector<std::string>& args) {
   const auto vm = parse_args(args, opts, "case", case_path);
   if (vm.count("help")) {
     std::cout << opts << "\nLists every key the case's model and sections read, as the case gives it or\n"
-                         "with the default used (marked), in the case file's INI form.\n"
+                         "with the default used (marked), in the case file's INI form, each with its unit\n"
+                         "and meaning as a comment.\n"
                          "Example: dfcont keys cases/wheelset_deadband.ini\n";
     return 0;
   }
   if (case_path.empty()) throw Error("no CASE file given (see dfcont keys --help)");
   std::string section;
-  for (const auto& k : analysis::case_keys(case_path, sets)) {
+  for (const auto& k : analysis::case_key_docs(case_path, sets)) {
     const auto dot = k.key.rfind('.');
     const std::string s = dot == std::string::npos ? "" : k.key.substr(0, dot);
     if (s != section) std::cout << (section.empty() ? "" : "\n") << "[" << s << "]\n", section = s;
-    std::cout << k.key.substr(dot + 1) << " = " << k.value << (k.is_default ? "    # default" : "") << "\n";
+    std::string note = k.is_default ? "default" : "";
+    const std::string what = k.unit.empty() || k.unit == "-" ? k.meaning : k.unit + ", " + k.meaning;
+    if (!what.empty()) note += (note.empty() ? "" : "; ") + what;
+    std::cout << k.key.substr(dot + 1) << " = " << k.value << (note.empty() ? "" : "    # " + note) << "\n";
   }
   return 0;
 }

@@ -16,7 +16,7 @@ int run_random(const std::vector<std::string>& args) {
   po::options_description opts("dfcont random CASE [options]");
   std::string sweep;
   opts.add_options()("sweep", po::value(&sweep),
-                     "LOW,HIGH: continue the fixed point in the model parameter; writes DIR/sweep.csv");
+                     "LOW,HIGH: continue the fixed point in the model parameter (its unit, e.g. ft/s); writes DIR/sweep.csv");
   const auto a = parse_case_args("random", args, opts,
                                  "Writes DIR/summary.json, DIR/psd.csv and DIR/psd.svg.\n"
                                  "Example: dfcont random cases/wheelset_random.ini --set class=6\n");

@@ -22,9 +22,9 @@ int run_simulate(const std::vector<std::string>& args) {
   double t_end = 10.0, frequency = 0.0, amplitude = 0.0;
   int samples = 4000;
   opts.add_options()("t-end", po::value(&t_end)->default_value(10.0), "end time (s)")(
-      "y0", po::value(&y0_text), "initial positions q1,...,qn (or positions and velocities, 2n values)")(
+      "y0", po::value(&y0_text), "initial positions q1,...,qn in the DOF units (or positions and velocities, 2n values; velocities per s)")(
       "frequency", po::value(&frequency), "input frequency (rad/s); with --amplitude")(
-      "amplitude", po::value(&amplitude), "input amplitude A_R")(
+      "amplitude", po::value(&amplitude), "input amplitude A_R, in the input units")(
       "samples", po::value(&samples)->default_value(4000), "output samples");
   const auto a = parse_case_args("simulate", args, opts,
                                  "Writes DIR/timehistory.csv and DIR/timehistory.svg.\n"

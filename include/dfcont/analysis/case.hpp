@@ -41,6 +41,12 @@ struct Case {
 Case load_case(const std::string& path, const std::vector<std::string>& overrides = {});
 // The keys a case's model and sections accept that have a value: as given, or the default used.
 std::vector<io::CaseConfig::KeyUse> case_keys(const std::string& path, const std::vector<std::string>& overrides = {});
+// The same keys with their unit and one line of meaning ("" when not documented), for `dfcont keys`.
+struct KeyInfo {
+  std::string key, value, unit, meaning;
+  bool is_default;
+};
+std::vector<KeyInfo> case_key_docs(const std::string& path, const std::vector<std::string>& overrides = {});
 // Throws "case file PATH: no [SECTION] section (needed by a SECTION analysis)" unless the case
 // has that analysis section (hunting, forced or random).
 void require_section(const Case& c, const std::string& path, const std::string& section);

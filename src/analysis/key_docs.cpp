@@ -1,0 +1,193 @@
+// Units and meanings of case keys, for `dfcont keys`. Units in braces are the case's own:
+// {p} the continuation parameter's, {ref} the hunting reference DOF's, {out} the forced output
+// DOF's, {in} the inputs'. Model parameters carry their own (specs, [parameters] comments).
+#include <map>
+#include <optional>
+
+#include "dfcont/analysis/case.hpp"
+#include "dfcont/elements/catalog.hpp"
+#include "dfcont/io/text.hpp"
+#include "dfcont/models/expressions.hpp"
+
+namespace dfcont::analysis {
+
+namespace {
+
+struct Doc {
+  std::string unit, meaning;
+};
+
+// By "section.key"; "*.key" for a key every analysis section shares.
+const std::map<std::string, Doc>& docs() {
+  static const std::map<std::string, Doc> d = {
+      {"*.h0", {"-", "first continuation step (arclength in scaled unknowns)"}},
+      {"*.hmin", {"-", "smallest step before the branch stops"}},
+      {"*.hmax", {"-", "largest step"}},
+      {"*.tol", {"-", "Newton residual tolerance every branch point meets"}},
+      {"*.max_points", {"-", "point budget per branch"}},
+      {"*.harmonics", {"-", "0: first-harmonic DF; H >= 1: harmonic balance with a bias and H harmonics"}},
+      {"*.samples", {"-", "AFT samples per period for harmonic balance (0: automatic)"}},
+      {"hunting.p_min", {"{p}", "lower end of the continuation range"}},
+      {"hunting.p_max", {"{p}", "upper end of the continuation range"}},
+      {"hunting.A_max", {"{ref}", "largest limit-cycle amplitude traced"}},
+      {"hunting.A_min", {"{ref}", "smallest amplitude traced (0: until the branch ends)"}},
+      {"hunting.A_start", {"{ref}", "start amplitudes, one branch each (empty: just above the Hopf point)"}},
+      {"hunting.p_start", {"{p}", "> 0: start at this parameter value instead (A_start[0] is the guess)"}},
+      {"hunting.ref_dof", {"-", "DOF (name or index) whose amplitude parameterises the locus"}},
+      {"hunting.xi", {"-", "relative amplitude perturbation of the Table 4-1 stability test"}},
+      {"forced.sweep", {"-", "frequency | amplitude: what the branch sweeps"}},
+      {"forced.w_min", {"rad/s", "lowest forcing frequency"}},
+      {"forced.w_max", {"rad/s", "highest forcing frequency"}},
+      {"forced.amplitude", {"{in}", "input amplitudes A_R, one frequency branch each"}},
+      {"forced.frequency", {"rad/s", "fixed forcing frequency of an amplitude sweep"}},
+      {"forced.AR_max", {"{in}", "largest input amplitude (amplitude sweep, fold curve)"}},
+      {"forced.output_dof", {"-", "DOF (name or index) whose amplitude is reported and plotted"}},
+      {"forced.shape", {"-", "weight of each input in the forcing (default all 1)"}},
+      {"forced.speed_wavelength", {"length", "track wavelength (rail length): adds a speed column"}},
+      {"forced.speed_factor", {"length/s per speed unit", "converts w L / 2 pi into the speed unit"}},
+      {"forced.speed_unit", {"-", "name of the speed unit on the x axis (mph)"}},
+      {"random.input", {"-", "white | track | erri_b176 | fra: the input spectrum"}},
+      {"random.Q", {"{in}^2 s", "white-noise intensity (S = Q/pi)"}},
+      {"random.class", {"-", "track class (4, 5, 6: seed section 7.3; fra: 1-6)"}},
+      {"random.K", {"{in}^2 rad/length", "track roughness constant (instead of class)"}},
+      {"random.w0", {"rad/s", "corner frequency of the track filter S = K V/(w0^2 + w^2)"}},
+      {"random.shape", {"-", "weight of each input (default all 1)"}},
+      {"random.hysteresis", {"-", "narrowband | auxiliary: how a spring-slider is linearized"}},
+      {"random.solver", {"-", "newton | substitution (the seed's iteration)"}},
+      {"random.psd_w_min", {"rad/s", "lowest frequency of the PSD table"}},
+      {"random.psd_w_max", {"rad/s", "highest frequency of the PSD table"}},
+      {"random.psd_points", {"-", "points of the PSD table"}},
+      {"random.rel_tol", {"-", "relative tolerance of the frequency-domain integrals"}},
+      {"random.input_units", {"-", "unit of the input, for the outputs"}},
+      {"random.length_unit_m", {"m", "metres per model length unit (spatial spectra are in SI)"}},
+      {"random.level", {"-", "ERRI B176 level: high | low"}},
+      {"random.direction", {"-", "lateral | vertical (ERRI), alignment | profile (FRA)"}},
+      {"random.Omega_min", {"rad/m", "FRA spectrum cut below this wavenumber"}},
+      {"random.mc_samples", {"-", "Monte Carlo paths (validate)"}},
+      {"random.mc_duration", {"s", "length of each Monte Carlo path"}},
+      {"random.mc_step", {"s", "spacing of the noise knots"}},
+      {"random.mc_seed", {"-", "random seed of the Monte Carlo paths"}},
+      {"simulate.rtol", {"-", "CVODE relative tolerance"}},
+      {"simulate.atol", {"model units", "CVODE absolute tolerance"}},
+      {"simulate.method", {"-", "bdf | adams"}},
+      {"simulate.friction", {"-", "events (exact stick-slip switching) | regularised (tanh)"}},
+      {"simulate.eps", {"velocity", "regularisation velocity of friction = regularised"}},
+      {"simulate.max_periods", {"-", "periods simulated before a run counts as unsettled"}},
+      {"simulate.tol", {"-", "per-period relative amplitude change that counts as settled"}},
+      {"simulate.floquet", {"-", "true | false: Floquet multipliers of settled orbits"}},
+      {"simulate.ramp_rates", {"{p}/s", "ramp-down rates of validate, slowest last"}},
+      {"simulate.ramp_stop", {"-", "hunting has stopped below this fraction of the start amplitude"}},
+      {"simulate.sweep_points", {"-", "frequencies of validate's stepped sweeps"}},
+      {"simulate.harmonics", {"-", "harmonic-balance orders validate compares with the exact folds"}},
+      {"model.type", {"-", "wheelset_deadband | wheelset_geometry | rayleigh | matrix | vehicle"}},
+      {"model.name", {"-", "model name in the outputs"}},
+      {"model.units", {"-", "the unit system, as text for the outputs"}},
+      {"model.parameter", {"-", "base parameter continued by hunting (vehicle models)"}},
+      {"model.inputs", {"-", "track inputs (names)"}},
+      {"model.input_units", {"-", "unit of the inputs (one for all or one each)"}},
+      {"model.lag", {"s", "delay of each input (expressions, e.g. 2*L_T/V)"}},
+      {"matrix.name", {"-", "model name in the outputs"}},
+      {"matrix.parameter", {"-", "the continuation parameter's name"}},
+      {"matrix.parameter_unit", {"-", "its unit"}},
+      {"matrix.units", {"-", "the unit system, as text for the outputs"}},
+      {"matrix.dofs", {"-", "degrees of freedom (names)"}},
+      {"matrix.dof_units", {"-", "unit of each DOF (one for all or one each)"}},
+      {"matrix.inputs", {"-", "inputs (names)"}},
+      {"matrix.input_units", {"-", "unit of each input"}},
+      {"matrix.M", {"mass", "mass matrix (rows by ';'; entries c0 + c1 p + c2/p)"}},
+      {"matrix.C", {"force s/DOF", "damping matrix"}},
+      {"matrix.K", {"force/DOF", "stiffness matrix"}},
+      {"matrix.B", {"force/input", "input matrix of u"}},
+      {"matrix.Bd", {"force s/input", "input matrix of u'"}},
+      {"matrix.lag", {"s", "delay of each input"}},
+      {"body.dofs", {"-", "the body's degrees of freedom"}},
+      {"body.mass", {"mass, inertia", "one mass or inertia per DOF"}},
+      {"body.units", {"-", "unit of each DOF (one for all or one each)"}},
+      {"inertia.mass", {"mass", "mass or inertia moving with `motion`"}},
+      {"inertia.motion", {"-", "linear combination of DOFs it moves with"}},
+      {"connection.kind", {"-", "linear or an element kind (dfcont df --list)"}},
+      {"connection.k", {"force/length", "stiffness of a linear connection"}},
+      {"connection.c", {"force s/length", "damping of a linear connection"}},
+      {"connection.z", {"-", "input: combination of DOFs and inputs"}},
+      {"connection.zdot", {"-", "velocity part of the input"}},
+      {"connection.on", {"-", "where the force acts (default: z's combination)"}},
+      {"element.kind", {"-", "element kind (dfcont df --list)"}},
+      {"element.c", {"-", "input z = c.q + d.q' (per DOF)"}},
+      {"element.d", {"-", "velocity part of the input (per DOF)"}},
+      {"element.b", {"-", "where the element's force enters (per DOF)"}},
+      {"element.g", {"-", "input part of z: g.u (per input)"}},
+      {"element.gd", {"-", "input-rate part of z: gd.u' (per input)"}},
+      {"wheelset.lateral", {"-", "the wheelset's lateral displacement as a combination of DOFs"}},
+      {"wheelset.yaw", {"-", "its yaw angle as a combination of DOFs"}},
+      {"wheelset.rail", {"-", "the rail input it runs on"}},
+      {"wheelset.speed", {"{p}", "forward speed (default V)"}},
+      {"wheelset.flange_K", {"force/length", "flange stiffness"}},
+      {"wheelset.flange_delta", {"length", "flange clearance"}},
+      {"wheelset.geometry", {"-", "wheel/rail geometry table (instead of lambda, a1, Delta1)"}},
+      {"wheelset.interp", {"-", "interpolation of the geometry table"}},
+  };
+  return d;
+}
+
+// The doc of a key of a named section ("connection.yaw.k" -> "connection.k"), of a shared
+// analysis key, or of an element parameter (from the element kind's own help).
+std::optional<Doc> find_doc(const std::string& key, const std::map<std::string, std::string>& kinds) {
+  const auto& d = docs();
+  if (auto it = d.find(key); it != d.end()) return it->second;
+  const auto first = key.find('.'), last = key.rfind('.');
+  const std::string section = key.substr(0, first), name = key.substr(last + 1);
+  if (auto it = d.find(section + "." + name); it != d.end()) return it->second;
+  if (section == "hunting" || section == "forced" || section == "random")
+    if (auto it = d.find("*." + name); it != d.end()) return it->second;
+  if (auto k = kinds.find(key.substr(0, last)); k != kinds.end())
+    for (const auto& info : elements::element_catalog())
+      if (info.kind == k->second)
+        for (const auto& p : info.params)
+          if (p.name == name) return Doc{"", p.help};
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::vector<KeyInfo> case_key_docs(const std::string& path, const std::vector<std::string>& overrides) {
+  const std::vector<io::CaseConfig::KeyUse> uses = case_keys(path, overrides);
+  const Case c = load_case(path, overrides);
+  const model::Model& m = c.model;
+  std::map<std::string, std::string> kinds;  // element sections and their kinds
+  for (const auto& u : uses)
+    if (u.key.size() > 5 && u.key.compare(u.key.size() - 5, 5, ".kind") == 0) kinds[u.key.substr(0, u.key.size() - 5)] = u.value;
+  const std::map<std::string, std::string> units = {
+      {"{p}", m.parameters().has(m.parameter()) ? m.parameters().at(m.parameter()).unit : ""},
+      {"{ref}", c.hunting ? m.dof_unit(c.hunting->ref_dof) : ""},
+      {"{out}", c.forced ? m.dof_unit(c.forced->output_dof) : ""},
+      {"{in}", m.input_unit()}};
+  const models::KeyLocator comments(path);
+  std::vector<KeyInfo> out;
+  for (const auto& u : uses) {
+    KeyInfo k{u.key, u.value, "", "", u.is_default};
+    const std::string name = u.key.substr(u.key.rfind('.') + 1);
+    if (m.parameters().has(name) && (u.key.rfind("parameters.", 0) == 0 || u.key.rfind("wheelset.", 0) == 0 ||
+                                     u.key.rfind("rayleigh.", 0) == 0 || u.key.rfind("model.", 0) == 0)) {
+      k.unit = m.parameters().at(name).unit;
+      k.meaning = m.parameters().at(name).description;
+      if (!k.unit.empty() && k.meaning.rfind(k.unit + ",", 0) == 0)  // a [parameters] comment: "unit, meaning"
+        k.meaning = io::trim(k.meaning.substr(k.unit.size() + 1));
+    } else if (u.key.rfind("parameters.", 0) == 0) {
+      // A derived parameter: its comment in the case file, "unit, meaning".
+      const std::string text = comments.comment(u.key);
+      const auto comma = text.find(',');
+      k.unit = io::trim(text.substr(0, comma));
+      k.meaning = comma == std::string::npos ? "derived parameter" : io::trim(text.substr(comma + 1));
+    } else if (const auto d = find_doc(u.key, kinds)) {
+      k.unit = d->unit;
+      for (const auto& [ph, v] : units)
+        for (std::size_t at = k.unit.find(ph); at != std::string::npos; at = k.unit.find(ph))
+          k.unit.replace(at, ph.size(), v.empty() ? "units of the case" : v);
+      k.meaning = d->meaning;
+    }
+    out.push_back(k);
+  }
+  return out;
+}
+
+}  // namespace dfcont::analysis
