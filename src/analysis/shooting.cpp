@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <memory>
 #include <numbers>
 
 #include "dfcont/error.hpp"
+#include "dfcont/io/progress.hpp"
 
 namespace dfcont::analysis {
 
@@ -177,6 +179,16 @@ void progress(bool quiet, const std::string& what) {
   if (!quiet) std::cerr << "shoot: " << what << "\n";
 }
 
+// Progress along a branch of exact orbits (each a shooting solve): orbits so far against the
+// point budget of one direction, and where the branch is.
+void report_points(core::Options& opt, bool quiet, const problems::PeriodicOrbit& po) {
+  if (quiet) return;
+  auto bar = std::make_shared<io::Progress>("shoot: orbits (of the point budget per direction)", opt.max_points, quiet);
+  opt.on_point = [bar, &po](const core::VectorXd& x, std::size_t n) {
+    bar->step(static_cast<int>(n), po.setup().parameter + " = " + fmt(x(po.ip())));
+  };
+}
+
 }  // namespace
 
 core::BranchRecord shoot_hunting(const model::Model& m, const HuntingOptions& ho, const core::BranchRecord& df,
@@ -204,6 +216,7 @@ core::BranchRecord shoot_hunting(const model::Model& m, const HuntingOptions& ho
                   core::event_monitor("amplitude A_max", [&](const core::VectorXd& x) { return amplitude(x) - ho.A_max; }, true),
                   core::event_monitor("amplitude A_min", [&](const core::VectorXd& x) { return amplitude(x) - A_lo; }, true),
                   core::stability_monitor()};
+  report_points(opt, o.quiet, po);
   core::VectorXd dir = core::VectorXd::Zero(po.dim());
   dir(po.ip()) = 1.0;
   core::Branch b = core::trace_both_ways(po, guess, dir, opt, po.ip());
@@ -273,6 +286,7 @@ core::BranchRecord shoot_forced(const model::Model& m, const ForcedOptions& fo, 
     const double lo = freq ? fo.w_min : 0.0, hi = freq ? fo.w_max : fo.AR_max;
     opt.monitors = {core::fold_monitor(po.ip(), po.setup().parameter), core::bound_monitor(po.ip(), lo, hi, po.setup().parameter),
                     core::stability_monitor()};
+    report_points(opt, o.quiet, po);
     core::VectorXd dir = core::VectorXd::Zero(po.dim());
     dir(po.ip()) = 1.0;
     progress(o.quiet, "branch " + bi.description + ": start at " + po.setup().parameter + " = " + fmt(freq ? w : AR));

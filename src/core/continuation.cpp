@@ -177,6 +177,7 @@ class Tracer {
   void push(Branch& b, const Correction& c, const VectorXd& t, Spectrum s) {
     b.points.push_back(make_point(c, t));
     b.points.back().spectrum = std::move(s);
+    if (o_.on_point) o_.on_point(b.points.back().x, b.points.size());
     b.newton_total += c.iterations;
     ys_.push_back(c.x);
   }

@@ -4,6 +4,7 @@
 // fold curves) are adapters implementing Problem; detections are monitors; stability is an
 // interface evaluated at every point.
 #include <Eigen/Dense>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -67,6 +68,9 @@ struct Options {
   std::vector<MonitorPtr> monitors;  // run in this order at every step
   const Stability* stability = nullptr;  // evaluated at every point when set
   bool detect_loop = true;
+  // Called after each accepted point with the problem's unknowns and the branch's point count
+  // (progress reports); empty: nothing.
+  std::function<void(const VectorXd& x, std::size_t points)> on_point;
   void check() const;
   // The step settings an analysis chooses; everything else at its default.
   static Options steps(double h0, double hmax, double tol, int max_points);
