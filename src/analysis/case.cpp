@@ -52,7 +52,6 @@ void require_section(const Case& c, const std::string& path, const std::string& 
   if (!has) throw Error("case file " + path + ": no [" + section + "] section (needed by a " + section + " analysis)");
 }
 
-namespace {
 Case read_case(io::CaseConfig& cfg) {
   Case c{models::build_model(cfg), std::nullopt, std::nullopt, std::nullopt, {}};
   if (has_section(cfg, "hunting")) c.hunting = HuntingOptions::read(cfg, "hunting", c.model);
@@ -62,17 +61,10 @@ Case read_case(io::CaseConfig& cfg) {
   cfg.finish();
   return c;
 }
-}  // namespace
 
 Case load_case(const std::string& path, const std::vector<std::string>& overrides) {
   io::CaseConfig cfg(path, overrides);
   return read_case(cfg);
-}
-
-std::vector<io::CaseConfig::KeyUse> case_keys(const std::string& path, const std::vector<std::string>& overrides) {
-  io::CaseConfig cfg(path, overrides);
-  read_case(cfg);
-  return cfg.uses();
 }
 
 }  // namespace dfcont::analysis

@@ -150,8 +150,9 @@ std::optional<Doc> find_doc(const std::string& key, const std::map<std::string, 
 }  // namespace
 
 std::vector<KeyInfo> case_key_docs(const std::string& path, const std::vector<std::string>& overrides) {
-  const std::vector<io::CaseConfig::KeyUse> uses = case_keys(path, overrides);
-  const Case c = load_case(path, overrides);
+  io::CaseConfig cfg(path, overrides);
+  const Case c = read_case(cfg);
+  const std::vector<io::CaseConfig::KeyUse> uses = cfg.uses();
   const model::Model& m = c.model;
   std::map<std::string, std::string> kinds;  // element sections and their kinds
   for (const auto& u : uses)

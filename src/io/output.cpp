@@ -52,10 +52,14 @@ void rename_all(const std::vector<std::pair<std::string, std::string>>& files) {
   }
 }
 
+// DFCONT_PNG=0: no PNGs.
+bool png_off() {
+  const char* env = std::getenv("DFCONT_PNG");
+  return env && std::string(env) == "0";
+}
+
 // rsvg-convert (librsvg2-bin) renders svg to png; false when it is missing or fails.
 bool rsvg_convert(const std::string& svg, const std::string& png) {
-  const char* env = std::getenv("DFCONT_PNG");
-  if (env && std::string(env) == "0") return false;
   std::string a0 = "rsvg-convert", a1 = "-o", a2 = png, a3 = svg;
   char* argv[] = {a0.data(), a1.data(), a2.data(), a3.data(), nullptr};
   posix_spawn_file_actions_t fa;
@@ -76,18 +80,18 @@ bool rsvg_convert(const std::string& svg, const std::string& png) {
 std::vector<std::pair<std::string, std::string>> with_pngs(const std::vector<std::pair<std::string, std::string>>& files) {
   std::vector<std::pair<std::string, std::string>> pngs;
   static bool warned = false;
+  const bool off = png_off();
   for (const auto& [path, content] : files) {
     if (path.size() < 4 || path.compare(path.size() - 4, 4, ".svg") != 0) continue;
     const std::string png = path.substr(0, path.size() - 4) + ".png";
-    if (rsvg_convert(tmp_name(path), tmp_name(png))) {
+    if (!off && rsvg_convert(tmp_name(path), tmp_name(png))) {
       pngs.push_back({png, ""});
       continue;
     }
     std::error_code ec;
     fs::remove(tmp_name(png), ec);
     fs::remove(png, ec);
-    const char* env = std::getenv("DFCONT_PNG");
-    if (!warned && !(env && std::string(env) == "0")) {
+    if (!off && !warned) {
       std::cerr << "note: no PNG for " << path << " (rsvg-convert from librsvg2-bin not found or failed); SVG only\n";
       warned = true;
     }

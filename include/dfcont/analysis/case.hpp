@@ -39,9 +39,11 @@ struct Case {
   SimSettings sim;
 };
 Case load_case(const std::string& path, const std::vector<std::string>& overrides = {});
-// The keys a case's model and sections accept that have a value: as given, or the default used.
-std::vector<io::CaseConfig::KeyUse> case_keys(const std::string& path, const std::vector<std::string>& overrides = {});
-// The same keys with their unit and one line of meaning ("" when not documented), for `dfcont keys`.
+// The case read from an open configuration (its finish() run): load_case's body, for callers
+// that also want the configuration's key uses.
+Case read_case(io::CaseConfig& cfg);
+// The keys a case's model and sections accept that have a value (as given, or the default used),
+// with their unit and one line of meaning ("" when not documented), for `dfcont keys`.
 struct KeyInfo {
   std::string key, value, unit, meaning;
   bool is_default;
