@@ -77,8 +77,8 @@ target_compile_definitions(dfcont PUBLIC DFCONT_VERSION="${PROJECT_VERSION}"
 target_link_libraries(dfcont PUBLIC Eigen3::Eigen Boost::program_options
   SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
   SUNDIALS::sunlinsoldense_shared PkgConfig::IPOPT PkgConfig::MUPARSER)
-# Reading result files back (dfcont plot) only.
-target_link_libraries(dfcont PRIVATE nlohmann_json::nlohmann_json)
+# Summaries are built in nlohmann/json (io::Json holds one) and read back by dfcont plot.
+target_link_libraries(dfcont PUBLIC nlohmann_json::nlohmann_json)
 
 # The commit the build was configured from, for the provenance of every summary.json.
 execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} rev-parse --short HEAD OUTPUT_VARIABLE DFCONT_COMMIT
@@ -86,7 +86,7 @@ execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} rev-parse --short HEAD OUTP
 if(NOT git_rc EQUAL 0 OR DFCONT_COMMIT STREQUAL "")
   set(DFCONT_COMMIT "unknown")
 endif()
-set_source_files_properties(src/cli/dispatch.cpp PROPERTIES COMPILE_DEFINITIONS DFCONT_COMMIT="${DFCONT_COMMIT}")
+set_source_files_properties(src/io/provenance.cpp PROPERTIES COMPILE_DEFINITIONS DFCONT_COMMIT="${DFCONT_COMMIT}")
 
 add_executable(dfcont_cli src/cli/main.cpp)
 set_target_properties(dfcont_cli PROPERTIES OUTPUT_NAME dfcont)
@@ -107,6 +107,25 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/dfcontConfigVersion.cmake
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/dfcontConfig.cmake ${PROJECT_BINARY_DIR}/dfcontConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dfcont)
+
+# The Python module (import dfcont): on when pybind11 and Debian's python3 with NumPy are found.
+# Debian's interpreter is preferred to any other python3 on PATH (its pybind11 and NumPy are there).
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG QUIET)
+set(dfcont_python_default OFF)
+if(pybind11_FOUND AND NOT DFCONT_FUZZ AND NOT DFCONT_SANITIZE)
+  set(dfcont_python_default ON)
+endif()
+option(DFCONT_PYTHON "build the Python module dfcont (pybind11, python3-pybind11)" ${dfcont_python_default})
+if(DFCONT_PYTHON)
+  if(NOT pybind11_FOUND)
+    message(FATAL_ERROR "DFCONT_PYTHON needs pybind11: install the Debian packages 'python3-pybind11 python3-dev python3-numpy'")
+  endif()
+  add_subdirectory(python)
+endif()
 
 enable_testing()
 add_subdirectory(tests)

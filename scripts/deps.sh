@@ -1,6 +1,7 @@
 # Sourced by setup.sh and test.sh: installs the Debian packages dfcont builds with, if missing.
 DFCONT_PACKAGES="cmake g++ make pkg-config libeigen3-dev libsundials-dev coinor-libipopt-dev \
-libboost-program-options-dev libmuparser-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev clang-14 libclang-rt-14-dev librsvg2-bin"
+libboost-program-options-dev libmuparser-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev clang-14 libclang-rt-14-dev librsvg2-bin \
+python3-dev python3-pybind11 python3-numpy python3-pytest"
 
 ensure_deps() {
   local missing=()

@@ -11,6 +11,8 @@ std::string fmt(double v) {
   return std::string(buf, res.ptr);
 }
 
+std::string fmt(double v, const std::string& unit) { return unit.empty() ? fmt(v) : fmt(v) + " " + unit; }
+
 void require_finite(double v, const std::string& who, const std::string& name) {
   if (std::isfinite(v)) return;
   std::string msg = who;  // built by append: GCC 12 warns falsely (-Wrestrict) on the '+' chain here

@@ -9,5 +9,13 @@ gtest_discover_tests(dfcont_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The installed package works for another project (examples/consumer), against the CLI's answer.
 add_test(NAME Install.ConsumerBuildsAgainstTheInstalledPackage
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} $<BOOL:${DFCONT_PYTHON}>)
 set_tests_properties(Install.ConsumerBuildsAgainstTheInstalledPackage PROPERTIES TIMEOUT 600)
+
+# The Python module: pytest suite (tests/python) on the build tree's package, against the CLI.
+if(DFCONT_PYTHON)
+  add_test(NAME Python.Module
+    COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.Module PROPERTIES TIMEOUT 900
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;DFCONT_CLI=$<TARGET_FILE:dfcont_cli>;DFCONT_SOURCE=${PROJECT_SOURCE_DIR}")
+endif()

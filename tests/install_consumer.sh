@@ -13,3 +13,10 @@ got="$("$tmp/consumer/critical_speed" "$src/cases/wheelset_deadband.ini")"
 want="$(python3 -c "import json,sys; print('%.10g' % json.load(open(sys.argv[1]))['results']['nonlinear_critical_speed']['value'])" "$tmp/cli/summary.json")"
 echo "consumer: $got, installed CLI: $want"
 [ "$got" = "$want" ]
+# The installed Python package (when the build has one) gives the same answer from its site directory.
+if [ "${3:-0}" = "1" ]; then
+  site="$(ls -d "$tmp"/prefix/lib/python3*/dist-packages)"
+  py="$(cd "$tmp" && PYTHONPATH="$site" /usr/bin/python3 -c "import dfcont,sys; print('%.10g' % dfcont.Case(sys.argv[1]).hunting().results['nonlinear_critical_speed'])" "$src/cases/wheelset_deadband.ini")"
+  echo "installed Python module: $py"
+  [ "$py" = "$want" ]
+fi

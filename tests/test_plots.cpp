@@ -189,6 +189,7 @@ TEST_P(Plots, AreFitForAReport) {
       check_plot(e.path(), r.with_units);
     }
   EXPECT_EQ(svgs, 1) << r.args;
+  if (r.name.rfind("simulate", 0) != 0 && r.name.rfind("df_", 0) != 0) EXPECT_GE(dfcont::test::expect_outputs_match_schemas(out), 1);
   fs::remove_all(out);
 }
 

@@ -21,6 +21,10 @@
 
 namespace dfcont::test {
 
+// Checks every JSON file in dir against its schema in docs/schemas (test_schemas.cpp); returns
+// how many there were.
+int expect_outputs_match_schemas(const std::filesystem::path& dir);
+
 // A model from case keys given as overrides only (no file): `base` then `extra`, all keys used.
 inline model::Model model_from_sets(std::vector<std::string> base, const std::vector<std::string>& extra) {
   base.insert(base.end(), extra.begin(), extra.end());

@@ -14,6 +14,8 @@ class Error : public std::runtime_error {
 
 // Shortest round-trip text of a number, for messages.
 std::string fmt(double v);
+// The same with its unit: "0.01 ft" ("0.01" when the unit is empty).
+std::string fmt(double v, const std::string& unit);
 
 // Throws unless v is finite: `who` names the owner (element, file, key).
 void require_finite(double v, const std::string& who, const std::string& name);

@@ -191,7 +191,7 @@ core::BranchRecord trace_forced(const model::Model& m, const ForcedOptions& o) {
                    core::bound_monitor(su.ifree, freq ? o.w_min : 0.0, freq ? o.w_max : o.AR_max, swept)};
     const core::Branch b = core::trace(pr, su.x0, dir, co, su.ifree);
     const std::size_t first = r.specials.size();
-    const int id = core::append_branch(r, pr, b, (freq ? "input_amplitude = " : "omega = ") + fmt(f));
+    const int id = core::append_branch(r, pr, b, freq ? "input_amplitude = " + fmt(f, m.input_unit()) : "omega = " + fmt(f, "rad/s"));
     r.branches.back().values = {{freq ? "input_amplitude" : "omega", f}};
     if (!o.quiet)
       std::cerr << "forced: branch " << id << " (" << (freq ? "A_R = " : "w = ") << f << "): " << b.points.size()

@@ -190,7 +190,7 @@ core::BranchRecord harmonic_hunting(const model::Model& m, const HuntingOptions&
     VectorXd d = VectorXd::Zero(hb.dim());
     d(fixed) = 1.0;
     const core::Branch b = core::trace_both_ways(hb, x0, d, co, fixed);
-    progress(o, core::append_branch(r, hb, b, from + " (A = " + fmt(row->x(lc.iA())) + ")"), from, b);
+    progress(o, core::append_branch(r, hb, b, from + " (A = " + fmt(row->x(lc.iA()), m.dof_unit(o.ref_dof)) + ")"), from, b);
   }
   set_nonlinear_critical(r, m, hb.layout()[hb.ip()].unit);
   return r;
@@ -240,7 +240,7 @@ core::BranchRecord trace_hunting(const model::Model& m, const HuntingOptions& o)
         es = problems::eigen_method(lc, A0, X_guess, w_guess, p_guess, o.p_min, o.p_max, 1e-3);
       }
     }
-    const std::string from = "from A = " + fmt(A0);
+    const std::string from = "from A = " + fmt(A0, m.dof_unit(o.ref_dof));
     if (!es.ok) {
       core::Branch none;
       none.stop_reason = "no limit cycle found at A = " + fmt(A0) + ": " + es.why;
@@ -292,7 +292,7 @@ core::BranchRecord eigen_hunting(const model::Model& m, const HuntingOptions& o,
     if (k >= 3 && (par(k - 1) - par(k - 2)) * (par(k - 2) - par(k - 3)) < 0)
       b.specials.push_back({core::SpecialKind::fold, "fold (amplitude grid)", b.points[k - 2], k - 2, false});
   }
-  core::append_branch(r, lc, b, "from A = " + fmt(o.A_start[0]) + " (eigenvalue method)");
+  core::append_branch(r, lc, b, "from A = " + fmt(o.A_start[0], m.dof_unit(o.ref_dof)) + " (eigenvalue method)");
   set_nonlinear_critical(r, m, lc.layout()[lc.ip()].unit);
   return r;
 }

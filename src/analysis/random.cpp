@@ -1,7 +1,12 @@
 #include "dfcont/analysis/random.hpp"
+#include "dfcont/analysis/steps.hpp"
+#include "dfcont/io/progress.hpp"
 
+#include <algorithm>
 #include <cctype>
+#include <memory>
 #include <cmath>
+#include <cstdio>
 
 #include "dfcont/core/continuation.hpp"
 #include "dfcont/error.hpp"
@@ -80,6 +85,23 @@ RandomOptions RandomOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   return o;
 }
 
+namespace {
+// Progress of a fixed-point solve: how far the log residual has come from its start toward the
+// tolerance (1e-12), in per cent, with the iteration and residual.
+void report_iterations(problems::RandomResponse& rr, const std::string& label, bool quiet) {
+  auto bar = std::make_shared<io::Progress>(label + " (log residual from start to tolerance, %)", 100, quiet);
+  auto r0 = std::make_shared<double>(0.0);
+  rr.set_on_iteration([bar, r0](int it, double res) {
+    constexpr double tol = 1e-12;
+    if (it == 0) *r0 = res;
+    const double f = *r0 > tol && res > tol ? std::log(*r0 / res) / std::log(*r0 / tol) : 1.0;
+    char r[24];
+    std::snprintf(r, sizeof r, "%.2g", res);
+    bar->step(std::clamp(static_cast<int>(100 * f), 0, 99), "iteration " + std::to_string(it) + ", residual " + r);
+  });
+}
+}  // namespace
+
 RandomResult random_response(const model::Model& m, const RandomOptions& o) {
   // The fixed point starts from the small-amplitude linear model; an undamped or unstable one
   // has no stationary response, and the frequency integrals would only find that out slowly.
@@ -95,10 +117,12 @@ RandomResult random_response(const model::Model& m, const RandomOptions& o) {
   r.unknowns = rr.unknowns();
   // Substitution contracts slowly (factor ~0.9 for the Duffing case): give it room.
   const int max_iter = o.substitution ? 2000 : 100;
+  report_iterations(rr, "random: frequency-domain fixed point", o.quiet);
   r.frequency = rr.solve(true, o.substitution, 1e-12, max_iter);
   if (o.input.kind == RandomInput::Kind::spatial) {
     r.lyapunov.why = "not run: a spatial spectrum has no finite shaping filter here";
   } else if (rr.delay_free()) {
+    report_iterations(rr, "random: Lyapunov fixed point", o.quiet);
     r.lyapunov = rr.solve(false, o.substitution, 1e-12, max_iter);
     r.lyapunov_run = true;
   } else {
@@ -115,6 +139,42 @@ RandomResult random_response(const model::Model& m, const RandomOptions& o) {
 }
 
 namespace {
+
+// One-sided PSD unit of a quantity in `u`: u^2/(rad/s), "(ft/s^2)^2/(rad/s)".
+std::string psd_unit(const std::string& u) {
+  if (u.empty()) return "1/(rad/s)";
+  const bool compound = u.find_first_of("/ *") != std::string::npos;
+  return (compound ? "(" + u + ")" : u) + "^2/(rad/s)";
+}
+
+// The unit of an element's input z = c q + d q': that of the DOFs it combines (per second for
+// velocities). An angle's coefficient is a lever arm, so an angle term has the others' unit;
+// "" when those differ or a DOF has none.
+std::string input_unit(const model::Model& m, const model::ElementTerm& e) {
+  std::string u, angle;
+  for (int j = 0; j < m.n(); ++j) {
+    const auto i = static_cast<std::size_t>(j);
+    if (e.c[i].is_zero() && e.d[i].is_zero()) continue;
+    const std::string& dj = m.dof_unit(j);
+    if (dj.empty()) return "";
+    const std::string uj = e.c[i].is_zero() ? dj + "/s" : dj;
+    if (dj == "rad") {
+      angle = uj;
+      continue;
+    }
+    if (!u.empty() && uj != u) return "";
+    u = uj;
+  }
+  return u.empty() ? angle : u;
+}
+
+// The unit of an unknown standard deviation: its element input's, per second for a rate; the
+// auxiliary moment's is the element's force unit, which the model does not carry ("").
+std::string sigma_unit(const model::Model& m, const problems::Sigma& s) {
+  if (s.of == problems::Sigma::Of::moment) return "";
+  const std::string u = input_unit(m, m.elements[static_cast<std::size_t>(s.element)]);
+  return s.of == problems::Sigma::Of::input ? u : u.empty() ? "1/s" : u + "/s";
+}
 
 class RandomFixedPoint : public core::Problem {
  public:
@@ -146,7 +206,7 @@ class RandomFixedPoint : public core::Problem {
   }
   std::vector<core::Column> columns() const override {
     std::vector<core::Column> c = {{m_.parameter(), unit()}};
-    for (const auto& u : u_) c.push_back({u.label, ""});
+    for (const auto& u : u_) c.push_back({u.label, sigma_unit(m_, u)});
     return c;
   }
   void record(const Eigen::VectorXd& x, std::vector<double>& row) const override {
@@ -176,6 +236,8 @@ core::BranchRecord random_branch(const model::Model& m, const RandomOptions& o, 
   x0(k) = m.parameter_value();
   core::Options co = core::Options::steps(0.02, 0.1, 1e-10, 400);
   co.monitors = {core::fold_monitor(k, m.parameter()), core::bound_monitor(k, p_lo, p_hi, m.parameter())};
+  report_points(co, o.quiet, "random sweep: points",
+                [&m, k](const Eigen::VectorXd& x) { return m.parameter() + " = " + fmt(x(k)); });
   core::BranchRecord r = core::make_record(prob, "random_sweep", m.name(), m.units(), "sweep", "sweep", co.tol);
   r.summary = "sweep";
   r.plot = {"Statistical linearization continued in " + m.parameter() + ": " + m.name(), m.parameter(),
@@ -200,28 +262,6 @@ std::string identifier(const std::string& label) {
   return s;
 }
 }  // namespace
-
-// One-sided PSD unit of a quantity in `u`: u^2/(rad/s), "(ft/s^2)^2/(rad/s)".
-std::string psd_unit(const std::string& u) {
-  if (u.empty()) return "1/(rad/s)";
-  const bool compound = u.find_first_of("/ *") != std::string::npos;
-  return (compound ? "(" + u + ")" : u) + "^2/(rad/s)";
-}
-
-// The unit of an element's input z = c x + d x': that of the DOFs it combines when they share
-// one, else "".
-std::string input_unit(const model::Model& m, const model::ElementTerm& e) {
-  std::string u;
-  bool first = true;
-  for (int j = 0; j < m.n(); ++j) {
-    const auto i = static_cast<std::size_t>(j);
-    if (e.c[i].is_zero() && e.d[i].is_zero()) continue;
-    const std::string uj = e.c[i].is_zero() ? (m.dof_unit(j).empty() ? "" : m.dof_unit(j) + "/s") : m.dof_unit(j);
-    if (!first && uj != u) return "";
-    u = uj, first = false;
-  }
-  return u;
-}
 
 core::BranchRecord random_record(const model::Model& m, const RandomOptions& o, const RandomResult& res) {
   core::BranchRecord r;
@@ -258,16 +298,17 @@ core::BranchRecord random_record(const model::Model& m, const RandomOptions& o, 
     r.set(tag + "_iterations", s.iterations);
     r.set(tag + "_residual", s.residual);
     for (std::size_t i = 0; i < res.unknowns.size() && i < static_cast<std::size_t>(s.sigma.size()); ++i)
-      r.set(tag + "_" + identifier(res.unknowns[i].label), s.sigma(static_cast<int>(i)));
+      r.set(tag + "_" + identifier(res.unknowns[i].label), s.sigma(static_cast<int>(i)), sigma_unit(m, res.unknowns[i]));
   };
   solution("frequency_domain", res.frequency, true);
   solution("lyapunov", res.lyapunov, res.lyapunov_run);
   for (int i = 0; i < m.n(); ++i) {
-    r.set("rms_" + m.dofs()[static_cast<std::size_t>(i)], res.stats.rms_q(i));
-    r.set("rms_" + m.dofs()[static_cast<std::size_t>(i)] + "_dot", res.stats.rms_qdot(i));
+    const std::string& u = m.dof_unit(i);
+    r.set("rms_" + m.dofs()[static_cast<std::size_t>(i)], res.stats.rms_q(i), u);
+    r.set("rms_" + m.dofs()[static_cast<std::size_t>(i)] + "_dot", res.stats.rms_qdot(i), u.empty() ? "1/s" : u + "/s");
   }
   for (std::size_t e = 0; e < m.elements.size(); ++e)
-    r.set("rms_input_" + m.elements[e].element->name(), res.stats.rms_input(static_cast<int>(e)));
+    r.set("rms_input_" + m.elements[e].element->name(), res.stats.rms_input(static_cast<int>(e)), input_unit(m, m.elements[e]));
   r.set("input_units", std::nullopt, "", o.input_units);
   return r;
 }

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "dfcont/error.hpp"
+#include "dfcont/analysis/steps.hpp"
 #include "dfcont/io/progress.hpp"
 
 namespace dfcont::analysis {
@@ -179,14 +180,10 @@ void progress(bool quiet, const std::string& what) {
   if (!quiet) std::cerr << "shoot: " << what << "\n";
 }
 
-// Progress along a branch of exact orbits (each a shooting solve): orbits so far against the
-// point budget of one direction, and where the branch is.
+// Progress along a branch of exact orbits (each a shooting solve), with the parameter reached.
 void report_points(core::Options& opt, bool quiet, const problems::PeriodicOrbit& po) {
-  if (quiet) return;
-  auto bar = std::make_shared<io::Progress>("shoot: orbits (of the point budget per direction)", opt.max_points, quiet);
-  opt.on_point = [bar, &po](const core::VectorXd& x, std::size_t n) {
-    bar->step(static_cast<int>(n), po.setup().parameter + " = " + fmt(x(po.ip())));
-  };
+  analysis::report_points(opt, quiet, "shoot: orbits",
+                          [&po](const core::VectorXd& x) { return po.setup().parameter + " = " + fmt(x(po.ip())); });
 }
 
 }  // namespace
@@ -232,7 +229,7 @@ core::BranchRecord shoot_hunting(const model::Model& m, const HuntingOptions& ho
   }
   core::BranchRecord r = core::make_record(po, "shoot_hunting", m.name(), m.units(), "branch", "branch", opt.tol);
   r.stability = sh.floquet->name();
-  core::append_branch(r, po, b, "exact orbits from " + started + " at " + m.parameter() + " = " + fmt(p0));
+  core::append_branch(r, po, b, "exact orbits from " + started + " at " + m.parameter() + " = " + fmt(p0, unit_of(m, m.parameter())));
   classify(r);
   progress(o.quiet, std::to_string(b.points.size()) + " orbits; ends: " + b.start_stop_reason + " | " + b.stop_reason);
   // The lowest parameter of any exact orbit found: the exact nonlinear critical speed when a

@@ -4,9 +4,19 @@
 #include <cmath>
 
 #include "dfcont/error.hpp"
+#include "dfcont/io/progress.hpp"
 #include "dfcont/io/text.hpp"
 
 namespace dfcont::analysis {
+
+void report_points(core::Options& opt, bool quiet, const std::string& label,
+                   std::function<std::string(const core::VectorXd&)> where) {
+  if (quiet) return;
+  auto bar = std::make_shared<io::Progress>(label + " (of the point budget per direction)", opt.max_points, quiet);
+  opt.on_point = [bar, where = std::move(where)](const core::VectorXd& x, std::size_t n) {
+    bar->step(static_cast<int>(n), where(x));
+  };
+}
 
 core::Options read_steps(io::CaseConfig& cfg, const std::string& section, core::Options o) {
   const std::string s = section + ".";

@@ -122,8 +122,7 @@ int run_df(const std::vector<std::string>& args) {
   if (!rg.x.empty()) plot.add(rg);
   plot.add(num);
   io::ensure_dir(out_dir);
-  io::write_atomic(out_dir + "/df.csv", csv.str());
-  io::write_atomic(out_dir + "/df.svg", plot.str());
+  io::write_set({{out_dir + "/df.csv", csv.str()}, {out_dir + "/df.svg", plot.str()}});
   std::cout << "wrote " << out_dir << "/df.csv and " << out_dir << "/df.svg\n";
   return 0;
 }

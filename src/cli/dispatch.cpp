@@ -9,6 +9,7 @@
 #include "dfcont/cli/commands.hpp"
 #include "dfcont/error.hpp"
 #include "dfcont/io/output.hpp"
+#include "dfcont/io/provenance.hpp"
 #include "dfcont/io/text.hpp"
 
 namespace dfcont::cli {
@@ -122,31 +123,8 @@ void harmonic_sets(CaseArgs& a, const std::string& section) {
     if (a.vm.count(k)) a.sets.push_back(section + "." + k + "=" + std::to_string(a.vm[k].as<int>()));
 }
 
-namespace {
-// FNV-1a (64 bit) of a file's bytes, in hex: identifies the exact case a result came from.
-std::string file_hash(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::uint64_t h = 1469598103934665603ull;
-  char c;
-  while (in.get(c)) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-  char b[20];
-  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
-  return b;
-}
-}  // namespace
-
 io::Json provenance(const CaseArgs& a, const model::Model& m) {
-  io::Json sets = io::Json::array(), files = io::Json::array();
-  for (const auto& s : a.sets) sets.push(s);
-  for (const auto& f : m.data_files) files.push(f);
-  return io::Json::object()
-      .set("version", DFCONT_VERSION)
-      .set("build_commit", DFCONT_COMMIT)
-      .set("command_line", a.command_line)
-      .set("case", a.case_path)
-      .set("case_fnv1a64", file_hash(a.case_path))
-      .set("overrides", sets)
-      .set("data_files", files);
+  return io::provenance({a.command_line, a.case_path, std::nullopt, a.sets}, m.data_files);
 }
 
 namespace {

@@ -151,6 +151,7 @@ int run_plot(const std::vector<std::string>& args) {
   }
   if (any_unstable) plot.add({{}, {}, "unstable (dashed)", "#555555", true});
   const io::Json j = io::Json::object()
+                         .set("schema", "plot")
                          .set("x", src[0].x)
                          .set("x_unit", src[0].x_unit)
                          .set("y", src[0].y)

@@ -21,9 +21,10 @@ int run_random(const std::vector<std::string>& args) {
                                  "Writes DIR/summary.json, DIR/psd.csv and DIR/psd.svg.\n"
                                  "Example: dfcont random cases/wheelset_random.ini --set class=6\n");
   if (!a) return 0;
-  const analysis::Case c = analysis::load_case(a->case_path, a->sets);
+  analysis::Case c = analysis::load_case(a->case_path, a->sets);
   claim_output(*a);
   analysis::require_section(c, a->case_path, "random");
+  c.random->quiet = a->quiet;
   const model::Model& m = c.model;
   std::vector<double> range;
   if (!sweep.empty()) {

@@ -17,16 +17,7 @@ namespace po = boost::program_options;
 
 namespace {
 
-io::Json num_or_null(double v) { return std::isfinite(v) ? io::Json(v) : io::Json(); }
-
-io::Json list(const std::vector<double>& v) {
-  io::Json a = io::Json::array();
-  for (double x : v) a.push(x);
-  return a;
-}
-
-void write_csv(const std::string& path, const model::Model& m, const std::string& xname,
-               const analysis::Validation& v) {
+std::string validation_csv(const model::Model& m, const std::string& xname, const analysis::Validation& v) {
   io::Csv csv({xname, "df_amplitude", "exact_amplitude", "exact_half_p2p", "amplitude_error", "df_frequency",
                "exact_frequency", "frequency_error", "df_stable", "exact_stable", "max_multiplier", "grazing",
                "agrees", "comparable", "cpu_ms"},
@@ -38,61 +29,7 @@ void write_csv(const std::string& path, const model::Model& m, const std::string
              p.frequency_error, p.df_stable ? 1.0 : 0.0, p.verdict == "not comparable" ? std::nan("") : p.exact_stable ? 1.0 : 0.0,
              p.max_multiplier, double(p.grazing), p.verdict == "agrees" ? 1.0 : 0.0,
              p.verdict == "not comparable" ? 0.0 : 1.0, p.cpu_ms});
-  io::write_atomic(path, csv.str());
-}
-
-io::Json summary(const model::Model& m, const std::string& analysis, const analysis::Validation& v) {
-  io::Json j = io::Json::object();
-  j.set("model", m.name()).set("analysis", analysis).set("units", m.units()).set("frequency_units", "rad/s");
-  j.set("reference", "exact periodic orbits of the same model's hybrid ODE by shooting (Floquet stability)");
-  io::Json pts = io::Json::array();
-  for (const auto& p : v.points)
-    pts.push(io::Json::object()
-                 .set(analysis == "hunting" ? m.parameter() : "frequency", p.p)
-                 .set("df_amplitude", p.df_amplitude)
-                 .set("exact_amplitude", num_or_null(p.exact_amplitude))
-                 .set("exact_half_peak_to_peak", num_or_null(p.exact_p2p))
-                 .set("amplitude_error", num_or_null(p.amplitude_error))
-                 .set("df_frequency", p.df_frequency)
-                 .set("exact_frequency", num_or_null(p.exact_frequency))
-                 .set("frequency_error", num_or_null(p.frequency_error))
-                 .set("df_stability", p.df_stable ? "stable" : "unstable")
-                 .set("exact_stability", p.verdict == "not comparable" ? "" : p.exact_stable ? "stable" : "unstable")
-                 .set("max_multiplier", num_or_null(p.max_multiplier))
-                 .set("grazing_events", p.grazing)
-                 .set("verdict", p.verdict)
-                 .set("reason", p.reason));
-  j.set("points", pts);
-  j.set("max_amplitude_error", num_or_null(v.max_amplitude_error))
-      .set("median_amplitude_error", num_or_null(v.median_amplitude_error))
-      .set("max_frequency_error", num_or_null(v.max_frequency_error))
-      .set("median_frequency_error", num_or_null(v.median_frequency_error))
-      .set("agreements", v.agreements)
-      .set("comparable", v.comparable)
-      .set("points_validated", v.points.size())
-      .set("agreement_tolerance", analysis::kAgree)
-      .set("exact_branch_cpu_s", v.exact_cpu_ms / 1000.0);
-  io::Json folds = io::Json::array();
-  for (const core::Row* f : v.exact.rows_of(core::SpecialKind::fold)) folds.push(f->values[0]);
-  j.set("exact_folds", folds);
-  if (analysis == "hunting") {
-    j.set("df_nonlinear_critical_speed", num_or_null(v.df_critical));
-    j.set("exact_nonlinear_critical_speed", num_or_null(v.exact_critical));
-    j.set("sim_nonlinear_critical_speed", num_or_null(v.exact_critical));
-    j.set("sim_nonlinear_critical_speed_note", "the lowest fold of the exact periodic-orbit branch (shooting)");
-    io::Json ramps = io::Json::array();
-    for (const auto& r : v.ramps) ramps.push(io::Json::object().set("rate", r.rate).set("stop_speed", num_or_null(r.stop)));
-    j.set("ramps", ramps);
-    j.set("ramp_down_critical_speed", num_or_null(v.ramp_critical)).set("ramp_down_bias", num_or_null(v.ramp_bias));
-    j.set("ramp_down_note", "rate -> 0 limit (Aitken) of the speeds where hunting stopped in ramps of halving rate; "
-                            "bias relative to the exact fold");
-  } else {
-    j.set("df_jump_frequencies", list(v.df_jumps))
-        .set("exact_fold_frequencies", list(v.exact_folds))
-        .set("sweep_up_jump_frequencies", list(v.jumps_up))
-        .set("sweep_down_jump_frequencies", list(v.jumps_down));
-  }
-  return j;
+  return csv.str();
 }
 
 std::string plot(const model::Model& m, const std::string& analysis, const analysis::Validation& v,
@@ -233,15 +170,12 @@ int validate_random(const std::string& case_path, analysis::Case& c, const std::
   io::Csv csv({"quantity", "linearized_rms", "monte_carlo_rms", "ci95", "error"},
               {"dfcont validate --analysis random: model " + c.model.name() + "; units: " + c.model.units(),
                "quantity index: DOFs then element inputs (see summary.json for names)"});
-  io::Json rows = io::Json::array();
   const std::string stem = case_stem(case_path);
   std::string md = "## " + stem + " (random, model " + c.model.name() + ")\n\n| quantity | linearized rms | Monte Carlo rms | 95 % CI | error |\n|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < mc.rows.size(); ++i) {
     const auto& r = mc.rows[i];
     const double err = r.linearized / r.simulated - 1.0;
     csv.row({double(i), r.linearized, r.simulated, r.ci95, err});
-    rows.push(io::Json::object().set("quantity", r.label).set("linearized_rms", r.linearized).set(
-        "monte_carlo_rms", r.simulated).set("ci95", r.ci95).set("relative_error", err));
     md += "| " + r.label + " | " + g(r.linearized) + " | " + g(r.simulated) + " | +-" + g(r.ci95) +
           " | " + pct(err) + " |\n";
   }
@@ -250,15 +184,10 @@ int validate_random(const std::string& case_path, analysis::Case& c, const std::
         "linearized values are the frequency-domain fixed point. Where they differ by more than the interval, "
         "the Gaussian assumption of the linearization is what is off (the response of a hardening or "
         "stick-slip element is not Gaussian).\n\n";
-  io::Json j = io::Json::object();
-  j.set("model", c.model.name()).set("analysis", "random").set("units", c.model.units());
-  j.set("samples", mc.samples).set("duration", mc.duration).set("step", mc.step).set("seed", double(mc.seed));
-  j.set("rows", rows);
-  io::ensure_dir(out_dir);
-  io::write_atomic(out_dir + "/validation.csv", csv.str());
+  io::Json j = analysis::monte_carlo_summary(c.model, mc);
   j.set("provenance", prov);
-  io::write_atomic(out_dir + "/summary.json", j.dump());
-  io::write_atomic(out_dir + "/report.md", md);
+  io::ensure_dir(out_dir);
+  io::write_set({{out_dir + "/validation.csv", csv.str()}, {out_dir + "/summary.json", j.dump()}, {out_dir + "/report.md", md}});
   std::cout << "wrote " << out_dir << "/validation.csv, summary.json and report.md (" << mc.rows.size()
             << " quantities, " << mc.samples << " Monte Carlo paths)\n";
   return 0;
@@ -336,6 +265,7 @@ int run_validate(const std::vector<std::string>& args) {
   claim_output(*a);
   const bool quiet = a->quiet;
   c.sim.quiet = quiet;
+  if (c.random) c.random->quiet = quiet;
   if (which == "random") return validate_random(case_path, c, out_dir, provenance(*a, c.model));
   // Point by point the DF is compared (its rows start the exact orbits); harmonic balance is
   // compared fold by fold below, for the orders in [simulate] harmonics.
@@ -360,13 +290,13 @@ int run_validate(const std::vector<std::string>& args) {
   const std::vector<analysis::HarmonicRow> hb =
       which == "hunting" ? analysis::harmonic_hunting(c.model, *c.hunting, v, c.sim.harmonics)
                          : analysis::harmonic_forced(c.model, *c.forced, v, c.sim.harmonics);
-  io::ensure_dir(out_dir);
-  write_csv(out_dir + "/validation.csv", c.model, which == "hunting" ? c.model.parameter() : "frequency", v);
-  io::Json js = summary(c.model, which, v);
+  io::Json js = analysis::validation_summary(c.model, which, v);
   js.set("provenance", provenance(*a, c.model));
-  io::write_atomic(out_dir + "/summary.json", js.dump());
-  io::write_atomic(out_dir + "/validation.svg", plot(c.model, which, v, branch, exact_y));
-  io::write_atomic(out_dir + "/report.md", report_md(case_path, c.model, which, v) + harmonic_md(c, which, hb));
+  io::ensure_dir(out_dir);
+  io::write_set({{out_dir + "/validation.csv", validation_csv(c.model, which == "hunting" ? c.model.parameter() : "frequency", v)},
+                 {out_dir + "/summary.json", js.dump()},
+                 {out_dir + "/validation.svg", plot(c.model, which, v, branch, exact_y)},
+                 {out_dir + "/report.md", report_md(case_path, c.model, which, v) + harmonic_md(c, which, hb)}});
   std::cout << "wrote " << out_dir << "/validation.csv, summary.json, validation.svg and report.md (" << v.points.size()
             << " points, " << v.comparable << " compared with exact orbits, " << v.agreements << " agree)\n";
   return 0;

@@ -37,22 +37,41 @@ CaseConfig::CaseConfig(const std::string& path, const std::vector<std::string>& 
     if (std::filesystem::is_directory(path)) throw Error("case file " + path + ": is a directory, not a case file");
     std::ifstream in(path);
     if (!in) throw Error("case file " + path + ": cannot open");
-    po::parsed_options parsed(nullptr);
-    try {
-      parsed = po::parse_config_file(in, po::options_description(), true);
-    } catch (const po::error& e) {
-      throw Error("case file " + path + ": " + e.what());
-    }
-    for (const auto& o : parsed.options) {
-      const std::string value = o.value.empty() ? "" : o.value.front();
-      reject_control(where(), o.string_key, value);
-      if (values_.count(o.string_key)) throw Error("case file " + path + ": key '" + o.string_key + "' is given twice");
-      if (o.string_key.find('.') == std::string::npos)
-        throw Error("case file " + path + ": key '" + o.string_key + "' is outside any [section]");
-      values_[o.string_key] = value;
-      order_.push_back(o.string_key);
-    }
+    parse(in);
   }
+  apply_overrides(overrides);
+}
+
+CaseConfig CaseConfig::from_text(const std::string& text, const std::string& name, const std::string& dir,
+                                 const std::vector<std::string>& overrides) {
+  CaseConfig c;
+  c.path_ = name.empty() ? "<text>" : name;
+  c.dir_ = dir.empty() ? "." : dir;
+  std::istringstream in(text);
+  c.parse(in);
+  c.apply_overrides(overrides);
+  return c;
+}
+
+void CaseConfig::parse(std::istream& in) {
+  po::parsed_options parsed(nullptr);
+  try {
+    parsed = po::parse_config_file(in, po::options_description(), true);
+  } catch (const po::error& e) {
+    throw Error(where() + ": " + e.what());
+  }
+  for (const auto& o : parsed.options) {
+    const std::string value = o.value.empty() ? "" : o.value.front();
+    reject_control(where(), o.string_key, value);
+    if (values_.count(o.string_key)) throw Error(where() + ": key '" + o.string_key + "' is given twice");
+    if (o.string_key.find('.') == std::string::npos)
+      throw Error(where() + ": key '" + o.string_key + "' is outside any [section]");
+    values_[o.string_key] = value;
+    order_.push_back(o.string_key);
+  }
+}
+
+void CaseConfig::apply_overrides(const std::vector<std::string>& overrides) {
   for (const auto& ov : overrides) {
     const auto eq = ov.find('=');
     if (eq == std::string::npos || eq == 0) throw Error("--set '" + ov + "': expected key=value");
@@ -84,6 +103,7 @@ CaseConfig::CaseConfig(const std::string& path, const std::vector<std::string>& 
 std::string CaseConfig::where() const { return path_.empty() ? "command line" : "case file " + path_; }
 
 std::string CaseConfig::dir() const {
+  if (dir_) return *dir_;
   if (path_.empty()) return "";
   const std::string d = std::filesystem::path(path_).parent_path().string();
   return d.empty() ? "." : d;

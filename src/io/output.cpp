@@ -200,66 +200,17 @@ Csv& Csv::row(const std::vector<std::string>& text, const std::vector<double>& v
 std::string Csv::str() const { return body_; }
 
 Json& Json::set(const std::string& key, Json value) {
-  auto& obj = std::get<Object>(v_);
-  for (auto& [k, v] : obj)
-    if (k == key) {
-      v = std::move(value);
-      return *this;
-    }
-  obj.emplace_back(key, std::move(value));
+  v_[key] = std::move(value.v_);
   return *this;
 }
 
 Json& Json::push(Json value) {
-  std::get<Array>(v_).push_back(std::move(value));
+  v_.push_back(std::move(value.v_));
   return *this;
 }
 
-namespace {
-std::string quote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\', out += c;
-    else if (c == '\n') out += "\\n";
-    else if (static_cast<unsigned char>(c) < 0x20) out += ' ';
-    else out += c;
-  }
-  return out + "\"";
-}
-}  // namespace
-
-void Json::dump_to(std::string& out, int indent, int depth) const {
-  const std::string pad(static_cast<std::size_t>(indent * (depth + 1)), ' ');
-  const std::string end_pad(static_cast<std::size_t>(indent * depth), ' ');
-  if (std::holds_alternative<std::nullptr_t>(v_)) out += "null";
-  else if (auto* d = std::get_if<double>(&v_)) out += std::isfinite(*d) ? fmt(*d) : "null";
-  else if (auto* b = std::get_if<bool>(&v_)) out += *b ? "true" : "false";
-  else if (auto* s = std::get_if<std::string>(&v_)) out += quote(*s);
-  else if (auto* o = std::get_if<Object>(&v_)) {
-    if (o->empty()) { out += "{}"; return; }
-    out += "{\n";
-    for (std::size_t i = 0; i < o->size(); ++i) {
-      out += pad + quote((*o)[i].first) + ": ";
-      (*o)[i].second.dump_to(out, indent, depth + 1);
-      out += i + 1 < o->size() ? ",\n" : "\n";
-    }
-    out += end_pad + "}";
-  } else if (auto* a = std::get_if<Array>(&v_)) {
-    if (a->empty()) { out += "[]"; return; }
-    out += "[\n";
-    for (std::size_t i = 0; i < a->size(); ++i) {
-      out += pad;
-      (*a)[i].dump_to(out, indent, depth + 1);
-      out += i + 1 < a->size() ? ",\n" : "\n";
-    }
-    out += end_pad + "]";
-  }
-}
-
 std::string Json::dump(int indent) const {
-  std::string out;
-  dump_to(out, indent, 0);
-  return out + "\n";
+  return v_.dump(indent, ' ', false, Native::error_handler_t::replace) + "\n";
 }
 
 }  // namespace dfcont::io

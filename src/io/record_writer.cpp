@@ -39,24 +39,25 @@ std::string point_label(std::string kind, const std::string& x_name, double x, c
   return kind + " at " + x_name + " = " + short_num(x) + (x_unit.empty() ? "" : " " + x_unit);
 }
 
-std::string record_csv(const core::BranchRecord& r) {
+RecordTable record_table(const core::BranchRecord& r) {
   const bool st = has_stability(r);
   const std::vector<std::string> diag = diagnostic_names(r);
-  std::vector<std::string> head = {"branch", "point", "label"};
+  RecordTable t;
+  t.header = {"branch", "point", "label"};
   std::string units = "units:";
   for (const auto& c : r.columns) {
-    head.push_back(c.name);
+    t.header.push_back(c.name);
     if (!c.unit.empty()) units += " " + c.name + " [" + c.unit + "]";
   }
   if (st) {
-    head.insert(head.end(), {"stable", "unstable"});
-    head.insert(head.end(), diag.begin(), diag.end());
+    t.header.insert(t.header.end(), {"stable", "unstable"});
+    t.header.insert(t.header.end(), diag.begin(), diag.end());
   }
   const bool branchy = r.tolerance > 0.0;
-  if (branchy) head.insert(head.end(), {"residual", "converged"});
-  Csv csv(head, {"dfcont " + r.analysis + ": model " + r.model + "; model units: " + r.units, units,
-                 st ? "stable, unstable: " + r.stability + " (unstable = number of unstable directions)" : "",
-                 branchy ? "converged: residual <= " + fmt(r.tolerance) : ""});
+  if (branchy) t.header.insert(t.header.end(), {"residual", "converged"});
+  t.comments = {"dfcont " + r.analysis + ": model " + r.model + "; model units: " + r.units, units,
+                st ? "stable, unstable: " + r.stability + " (unstable = number of unstable directions)" : "",
+                branchy ? "converged: residual <= " + fmt(r.tolerance) : ""};
   int last = -1, idx = 0;
   for (const auto& row : r.rows) {
     if (row.branch != last) idx = 0, last = row.branch;
@@ -68,14 +69,25 @@ std::string record_csv(const core::BranchRecord& r) {
         v.push_back(k < row.spectrum.diagnostics.size() ? row.spectrum.diagnostics[k].second : std::nan(""));
     }
     if (branchy) v.insert(v.end(), {row.residual, row.residual <= r.tolerance ? 1.0 : 0.0});
-    csv.row({std::to_string(row.branch), std::to_string(idx++), row.label.empty() ? "" : row.label}, v);
+    t.branch.push_back(row.branch);
+    t.point.push_back(idx++);
+    t.label.push_back(row.label);
+    t.values.push_back(std::move(v));
   }
+  return t;
+}
+
+std::string record_csv(const core::BranchRecord& r) {
+  const RecordTable t = record_table(r);
+  Csv csv(t.header, t.comments);
+  for (std::size_t i = 0; i < t.values.size(); ++i)
+    csv.row({std::to_string(t.branch[i]), std::to_string(t.point[i]), t.label[i]}, t.values[i]);
   return csv.str();
 }
 
 Json record_json(const core::BranchRecord& r) {
   Json j = Json::object();
-  j.set("analysis", r.analysis).set("model", r.model).set("units", r.units);
+  j.set("schema", "record").set("analysis", r.analysis).set("model", r.model).set("units", r.units);
   if (!r.stability.empty()) j.set("stability", r.stability);
   if (r.tolerance > 0.0) j.set("tolerance", r.tolerance);
   Json res = Json::object();
@@ -245,7 +257,7 @@ std::string record_svg(const core::BranchRecord& r) {
 void write_record(const core::BranchRecord& r, const std::string& dir, const Json& extra) {
   Json j = record_json(r);
   if (extra.is_object())
-    for (const auto& [k, v] : extra.items()) j.set(k, v);
+    for (const auto& [k, v] : extra.native().items()) j.set(k, Json::from_native(v));
   const std::string csv = record_csv(r), svg = record_svg(r);
   ensure_dir(dir);
   write_set({{dir + "/" + r.table + ".csv", csv}, {dir + "/" + r.summary + ".json", j.dump()},

@@ -185,8 +185,8 @@ void Definition::read_bodies(io::CaseConfig& cfg) {
     if (masses.size() != names.size())
       throw Error(sec.where("mass") + " has " + std::to_string(masses.size()) + " entries for " +
                   std::to_string(names.size()) + " DOFs");
-    const auto units = io::unit_list(sec.take("units").value_or(""), names.size(), sec.where("units"));
-    dof_units_.insert(dof_units_.end(), units.begin(), units.end());
+    const auto body_units = io::unit_list(sec.take("units").value_or(""), names.size(), sec.where("units"));
+    dof_units_.insert(dof_units_.end(), body_units.begin(), body_units.end());
     for (std::size_t j = 0; j < names.size(); ++j) {
       table_.declare(names[j], "dof", sec.where("dofs"));
       dofs_.push_back(names[j]);

@@ -250,6 +250,7 @@ RandomResponse::Solution RandomResponse::solve(bool freq, bool substitution, dou
   VectorXd f = F(x);
   for (r.iterations = 0; r.iterations < max_iter; ++r.iterations) {
     r.residual = f.lpNorm<Eigen::Infinity>();
+    if (on_iteration_) on_iteration_(r.iterations, r.residual);
     if (!f.allFinite()) {
       r.why = "a standard deviation became zero or not finite";
       break;

@@ -19,6 +19,7 @@ struct RandomOptions {
   int psd_points = 400;
   double rel_tol = 1e-12;  // of the frequency-domain integrals
   std::string input_units = "input units";
+  bool quiet = false;  // no progress on stderr (not a case key)
   // Monte Carlo (validate --analysis random): paths, seconds per path, noise knot spacing, seed.
   int mc_samples = 8;
   double mc_duration = 500.0, mc_step = 0.02;

@@ -1,5 +1,6 @@
 #pragma once
 // The continuation step keys every analysis section shares: h0, hmin, hmax, tol, max_points.
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -18,6 +19,10 @@ core::Options read_steps(io::CaseConfig& cfg, const std::string& section, core::
 // harmonic balance with H harmonics and a bias) and SECTION.samples (AFT samples N; 0: the default
 // for the model's laws). Empty when harmonics = 0.
 std::optional<problems::HarmonicSetup> read_harmonics(io::CaseConfig& cfg, const std::string& section);
+// Progress on stderr after each accepted point of a branch (unless quiet): points so far against
+// the point budget of one direction, and where the branch is (`where` of the point's unknowns).
+void report_points(core::Options& opt, bool quiet, const std::string& label,
+                   std::function<std::string(const core::VectorXd&)> where);
 // A DOF given by name or by 0-based index; anything else is an error naming the key and the DOFs.
 int read_dof(io::CaseConfig& cfg, const std::string& key, const std::vector<std::string>& dofs, int def);
 

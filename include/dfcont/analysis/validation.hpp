@@ -11,6 +11,7 @@
 #include "dfcont/analysis/forced.hpp"
 #include "dfcont/analysis/hunting.hpp"
 #include "dfcont/io/case_file.hpp"
+#include "dfcont/io/output.hpp"
 #include "dfcont/analysis/case.hpp"
 #include "dfcont/analysis/shooting.hpp"
 #include "dfcont/simulation/steady_state.hpp"
@@ -63,6 +64,10 @@ struct Validation {
   std::vector<std::pair<double, double>> sweep_up, sweep_down;  // (frequency, amplitude)
 };
 
+// What validate writes to summary.json (and the Python module returns): the points with their
+// verdicts, the error statistics, the exact folds and, for hunting, the ramp-downs.
+io::Json validation_summary(const model::Model& m, const std::string& analysis, const Validation& v);
+
 // Indices of n points spread along a branch, with the points next to each fold included.
 std::vector<std::size_t> pick_points(std::size_t count, const std::vector<std::size_t>& near_folds, int n);
 
@@ -108,6 +113,9 @@ struct MonteCarlo {
 };
 MonteCarlo monte_carlo(const model::Model& m, const RandomOptions& o, const RandomResult& sl, const SimSettings& s,
                        int samples, double duration, double step, std::uint64_t seed);
+
+// What validate --analysis random writes to summary.json (and the Python module returns).
+io::Json monte_carlo_summary(const model::Model& m, const MonteCarlo& mc);
 
 // One simulation from a DF state q = Re X, q' = Re(jw X) at parameter p (input per `input`).
 struct SimRun {

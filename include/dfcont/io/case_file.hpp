@@ -18,6 +18,10 @@ class CaseConfig {
  public:
   // `path` may be empty (overrides only). Errors name the file, key and value.
   CaseConfig(const std::string& path, const std::vector<std::string>& overrides);
+  // A case given as text (the Python module's Case.from_string): `name` stands for the file in
+  // messages, `dir` resolves its relative data paths.
+  static CaseConfig from_text(const std::string& text, const std::string& name, const std::string& dir,
+                              const std::vector<std::string>& overrides);
 
   const std::string& path() const { return path_; }
   std::string where() const;  // "case file X" or "command line"
@@ -47,9 +51,13 @@ class CaseConfig {
   std::vector<KeyUse> uses() const;
 
  private:
+  CaseConfig() = default;
+  void parse(std::istream& in);
+  void apply_overrides(const std::vector<std::string>& overrides);
   std::optional<std::string> lookup(const std::string& key);
   void defaulted(const std::string& key, const std::string& value);
   std::string path_;
+  std::optional<std::string> dir_;  // set for a case given as text
   std::vector<std::string> order_;                 // keys in file order
   std::map<std::string, std::string> values_;      // file values after full-key overrides
   std::map<std::string, std::string> bare_;        // "key=value" overrides not in the file

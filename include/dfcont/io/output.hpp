@@ -2,9 +2,9 @@
 // Result files: CSV and JSON built in memory and written atomically (write to a
 // temporary name, then rename), so a file that exists is always complete.
 #include <map>
+#include <nlohmann/json.hpp>
 #include <memory>
 #include <string>
-#include <variant>
 #include <vector>
 
 namespace dfcont::io {
@@ -39,30 +39,30 @@ class Csv {
   std::size_t width_;
 };
 
-// Minimal JSON value for summaries.
+// A JSON value for summaries, kept in nlohmann/json (insertion order preserved), built by
+// chained set/push. NaN and infinities are written as null; invalid UTF-8 is replaced, not thrown.
 class Json {
  public:
-  using Object = std::vector<std::pair<std::string, Json>>;
-  using Array = std::vector<Json>;
-  Json() : v_(nullptr) {}
-  Json(std::nullptr_t) : v_(nullptr) {}
+  using Native = nlohmann::ordered_json;
+  Json() = default;
+  Json(std::nullptr_t) {}
   Json(double d) : v_(d) {}
-  Json(int i) : v_(static_cast<double>(i)) {}
-  Json(std::size_t i) : v_(static_cast<double>(i)) {}
+  Json(int i) : v_(i) {}
+  Json(std::size_t i) : v_(i) {}
   Json(bool b) : v_(b) {}
   Json(const char* s) : v_(std::string(s)) {}
   Json(std::string s) : v_(std::move(s)) {}
-  static Json object() { Json j; j.v_ = Object{}; return j; }
-  static Json array() { Json j; j.v_ = Array{}; return j; }
+  static Json object() { Json j; j.v_ = Native::object(); return j; }
+  static Json array() { Json j; j.v_ = Native::array(); return j; }
+  static Json from_native(Native n) { Json j; j.v_ = std::move(n); return j; }
   Json& set(const std::string& key, Json value);  // object
   Json& push(Json value);                          // array
-  bool is_object() const { return std::holds_alternative<Object>(v_); }
-  const Object& items() const { return std::get<Object>(v_); }  // object
+  bool is_object() const { return v_.is_object(); }
+  const Native& native() const { return v_; }
   std::string dump(int indent = 2) const;
 
  private:
-  void dump_to(std::string& out, int indent, int depth) const;
-  std::variant<std::nullptr_t, double, bool, std::string, Object, Array> v_;
+  Native v_;
 };
 
 }  // namespace dfcont::io

@@ -3,12 +3,23 @@
 // stability and residual), SUMMARY.json (results with units, special points, branches with
 // their stop reasons) and PLOT_FILE.svg. Every analysis's outputs come from here.
 #include <string>
+#include <vector>
 
 #include "dfcont/core/branch_record.hpp"
 #include "dfcont/io/output.hpp"
 
 namespace dfcont::io {
 
+// TABLE.csv in memory: header (branch, point, label, then the numeric columns: the record's,
+// stable/unstable and diagnostics, residual/converged), comment lines, and per row its branch,
+// point index within the branch, label and numbers. The Python module returns these columns.
+struct RecordTable {
+  std::vector<std::string> header, comments;
+  std::vector<int> branch, point;
+  std::vector<std::string> label;
+  std::vector<std::vector<double>> values;  // per row, one per header entry after "label"
+};
+RecordTable record_table(const core::BranchRecord& r);
 std::string record_csv(const core::BranchRecord& r);
 Json record_json(const core::BranchRecord& r);
 std::string record_svg(const core::BranchRecord& r);

@@ -49,6 +49,8 @@ class RandomResponse {
   const std::vector<Sigma>& unknowns() const { return sig_; }
   // Relative tolerance of the frequency-domain integrals (default 1e-12).
   void set_rel_tol(double t) { rel_tol_ = t; }
+  // Called after each residual evaluation of solve(): iteration (0 first) and residual (inf-norm).
+  void set_on_iteration(std::function<void(int, double)> f) { on_iteration_ = std::move(f); }
   // The sigmas the linearized system produces when its DFs are taken at `s`.
   VectorXd lyapunov(const VectorXd& s) const;
   VectorXd frequency(const VectorXd& s) const;
@@ -84,6 +86,7 @@ class RandomResponse {
   RandomInput in_;
   Hysteresis hyst_;
   double rel_tol_ = 1e-12;
+  std::function<void(int, double)> on_iteration_;
   double p_;
   model::Matrices mats_;
   std::vector<Sigma> sig_;
