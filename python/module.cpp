@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "dfcont/analysis/case.hpp"
+#include "dfcont/analysis/restart.hpp"
 #include "dfcont/analysis/simulate.hpp"
 #include "dfcont/analysis/validation.hpp"
 #include "dfcont/error.hpp"
@@ -284,19 +285,28 @@ PYBIND11_MODULE(_dfcont, m) {
         return out;
       }, "every key the case's model and sections accept that has a value, with unit and meaning (dfcont keys)")
       .def("hunting", [](const PyCase& p, const std::string& method, int steps, const py::object& harmonics,
-                         const py::object& samples, const py::object& progress) {
-        const std::vector<std::string> extra = harmonic_sets("hunting", harmonics, samples);
+                         const py::object& samples, const py::object& start, const py::object& progress) {
+        std::vector<std::string> extra = harmonic_sets("hunting", harmonics, samples);
+        std::optional<analysis::SavedRow> row;
+        if (!start.is_none()) {
+          row = analysis::read_saved_row(start.cast<std::string>());
+          const auto held = analysis::restart_overrides(*row, p.cs().model.parameter());
+          extra.insert(extra.end(), held.begin(), held.end());
+        }
         analysis::Case c = extra.empty() ? p.cs() : p.read(extra);
         require(c, p, "hunting");
         if (method != "continuation" && method != "eigen") throw Error("method '" + method + "' must be continuation or eigen");
-        if (method == "eigen" && c.hunting->harmonics) throw Error("harmonics trace the locus by continuation, not method 'eigen'");
+        if (method == "eigen" && (c.hunting->harmonics || row)) throw Error("method 'eigen' takes neither harmonics nor start");
+        if (row) c.hunting->start = analysis::restart_point(*row, c.model);
         c.hunting->quiet = quiet_for(progress);
         auto r = run(progress, [&] {
           return method == "eigen" ? analysis::eigen_hunting(c.model, *c.hunting, steps) : analysis::trace_hunting(c.model, *c.hunting);
         });
         return p.record(std::move(r), "hunting()", c.model);
       }, "method"_a = "continuation", "steps"_a = 100, "harmonics"_a = py::none(), "samples"_a = py::none(),
-         "progress"_a = py::none(), "hunting locus (dfcont hunting); harmonics=H for harmonic balance with H harmonics")
+         "start"_a = py::none(), "progress"_a = py::none(),
+         "hunting locus (dfcont hunting); harmonics=H for harmonic balance with H harmonics; start='DIR:ROW' (or "
+         "'DIR:fold') restarts from a saved locus, like --start")
       .def("ipopt_critical", [](const PyCase& p) {
         require(p.cs(), p, "hunting");
         const analysis::CriticalPoint cp = run(py::none(), [&] { return analysis::ipopt_critical(p.cs().model, *p.cs().hunting); });

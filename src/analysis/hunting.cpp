@@ -196,6 +196,20 @@ core::BranchRecord harmonic_hunting(const model::Model& m, const HuntingOptions&
   return r;
 }
 
+// One branch from a saved point (--start): corrected at its amplitude, traced both ways.
+void restart(core::BranchRecord& r, LimitCycle& lc, const core::Options& co, const HuntingOptions& o) {
+  const HuntingOptions::Start& s = *o.start;
+  if (s.X.size() != lc.model().n())
+    throw Error("hunting: the start point has " + std::to_string(s.X.size()) + " DOFs, the model " +
+                std::to_string(lc.model().n()));
+  const VectorXd x0 = lc.pack(s.X, s.w, s.p);
+  lc.set_reference(x0);
+  VectorXd d = VectorXd::Zero(lc.dim());
+  d(lc.ip()) = 1.0;
+  const core::Branch b = core::trace_both_ways(lc, x0, d, co, lc.iA());
+  progress(o, core::append_branch(r, lc, b, s.from), s.from, b);
+}
+
 }  // namespace
 
 core::BranchRecord trace_hunting(const model::Model& m, const HuntingOptions& o) {
@@ -215,6 +229,11 @@ core::BranchRecord trace_hunting(const model::Model& m, const HuntingOptions& o)
   const model::VectorXcd X_guess = linear_mode(m, p_guess, &w_guess);
   const problems::Table41 st(lc, o.xi);
   const core::Options co = core_options(o, lc.ip(), lc.iA(), st, m.parameter());
+  if (o.start) {
+    restart(r, lc, co, o);
+    set_nonlinear_critical(r, m, lc.layout()[lc.ip()].unit);
+    return r;
+  }
   for (double A0 : starts) {
     // Start at a fixed amplitude (Newton from the linear mode, or the seed's eigenvalue method),
     // or at a fixed parameter with the linear mode as the guess (loci flat in amplitude, e.g. Rayleigh).

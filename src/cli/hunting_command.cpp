@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "dfcont/analysis/hunting.hpp"
+#include "dfcont/analysis/restart.hpp"
 #include "dfcont/cli/commands.hpp"
 #include "dfcont/error.hpp"
 #include "dfcont/io/record_writer.hpp"
@@ -40,7 +41,7 @@ int two_parameter(const analysis::HuntingCase& hc, const CaseArgs& a, const std:
 
 int run_hunting(const std::vector<std::string>& args) {
   po::options_description opts("dfcont hunting CASE [options]");
-  std::string method, second, range;
+  std::string method, second, range, start;
   int steps = 100;
   opts.add_options()("method", po::value(&method)->default_value("continuation"),
                      "continuation (pseudo-arclength, default) | eigen (seed section 4.3, stepped in amplitude)")(
@@ -48,7 +49,10 @@ int run_hunting(const std::vector<std::string>& args) {
       "ipopt", "also find the nonlinear critical speed by Ipopt (min speed over the DF equations)")(
       "two-parameter", po::value(&second),
       "NAME: continue the nonlinear critical speed (lowest fold) in the model parameter NAME")(
-      "range", po::value(&range), "LO,HI of the --two-parameter parameter, in its unit (default 0 to twice its case value)");
+      "range", po::value(&range), "LO,HI of the --two-parameter parameter, in its unit (default 0 to twice its case value)")(
+      "start", po::value(&start),
+      "PATH:ROW: restart from a saved locus (PATH its branch.csv or directory; ROW a row number, fold or foldK), "
+      "in this case's parameter (the saved one held at the row's value when they differ)");
   add_harmonic_options(opts);
   auto a = parse_case_args("hunting", args, opts,
                                  "Writes DIR/branch.csv, DIR/summary.json and DIR/locus.svg;\n"
@@ -57,6 +61,16 @@ int run_hunting(const std::vector<std::string>& args) {
   if (!a) return 0;
   harmonic_sets(*a, "hunting");
   analysis::HuntingCase hc = analysis::load_hunting_case(a->case_path, a->sets);
+  if (!start.empty()) {
+    if (method == "eigen" || !second.empty()) throw Error("--start restarts a locus by continuation; not with --method eigen or --two-parameter");
+    const analysis::SavedRow row = analysis::read_saved_row(start);
+    const std::vector<std::string> held = analysis::restart_overrides(row, hc.model.parameter());
+    if (!held.empty()) {
+      a->sets.insert(a->sets.end(), held.begin(), held.end());
+      hc = analysis::load_hunting_case(a->case_path, a->sets);
+    }
+    hc.options.start = analysis::restart_point(row, hc.model);
+  }
   claim_output(*a);
   const model::Model& m = hc.model;
   analysis::HuntingOptions& o = hc.options;

@@ -205,3 +205,13 @@ def test_the_example_script_prints_the_modules_critical_speed(tmp_path):
     assert p.returncode == 0, p.stderr
     want = dfcont.Case(case("wheelset_deadband")).hunting().results["nonlinear_critical_speed"]
     assert "%.6g" % want in p.stdout
+
+
+def test_hunting_restarts_from_a_saved_fold_as_the_cli_does(tmp_path):
+    saved, again = tmp_path / "saved", tmp_path / "again"
+    cli(["hunting", case("wheelset_deadband"), "--out", str(saved)], tmp_path)
+    cli(["hunting", case("wheelset_deadband"), "--start", f"{saved}:fold", "--out", str(again)], tmp_path)
+    rec = dfcont.Case(case("wheelset_deadband")).hunting(start=f"{saved}:fold")
+    assert_same_record(rec, again, "branch")
+    with pytest.raises(dfcont.Error, match="no row 100000"):
+        dfcont.Case(case("wheelset_deadband")).hunting(start=f"{saved}:100000")

@@ -20,6 +20,14 @@ struct HuntingOptions {
   double A_min = 0.0;                  // smallest (0: until the branch ends)
   std::vector<double> A_start;         // start amplitudes (empty: just above the Hopf point)
   double p_start = 0.0;                // > 0: start at this parameter instead (A_start[0] is the guess)
+  // A saved point to restart from (--start): replaces A_start and p_start; one branch, corrected
+  // at its amplitude and traced both ways.
+  struct Start {
+    model::VectorXcd X;
+    double w = 0.0, p = 0.0;
+    std::string from;  // where it came from, for the branch description
+  };
+  std::optional<Start> start;
   int ref_dof = 0;
   // h0, hmin, hmax, tol (scaled residual), max_points
   core::Options steps = core::Options::steps(0.05, 0.25, 1e-12, 400);
