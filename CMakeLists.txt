@@ -67,6 +67,10 @@ option(BUILD_SHARED_LIBS "build libdfcont as a shared library" OFF)
 add_library(dfcont ${DFCONT_SOURCES})
 add_library(dfcont::dfcont ALIAS dfcont)
 set_target_properties(dfcont PROPERTIES POSITION_INDEPENDENT_CODE ON VERSION ${PROJECT_VERSION})
+# Shipped data the library falls back on (the default geometry table), installed beside it.
+set_source_files_properties(src/elements/catalog.cpp PROPERTIES
+  COMPILE_DEFINITIONS DFCONT_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/dfcont")
+install(FILES cases/data/synthetic_wheelrail.csv DESTINATION ${CMAKE_INSTALL_DATADIR}/dfcont)
 target_include_directories(dfcont PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_options(dfcont PRIVATE ${DFCONT_WARNINGS})
@@ -99,7 +103,8 @@ install(TARGETS dfcont dfcont_cli EXPORT dfcontTargets
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/dfcont DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The CLI's own header stays out: it is not part of the library's API.
+install(DIRECTORY include/dfcont DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN cli EXCLUDE)
 install(EXPORT dfcontTargets NAMESPACE dfcont:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dfcont)
 configure_package_config_file(cmake/dfcontConfig.cmake.in ${PROJECT_BINARY_DIR}/dfcontConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dfcont)

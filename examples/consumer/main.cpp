@@ -1,7 +1,7 @@
 // Loads a case, traces its hunting locus and prints the nonlinear critical speed.
 #include <cstdio>
 
-#include "dfcont/analysis/hunting.hpp"
+#include "dfcont/dfcont.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 2) return std::fprintf(stderr, "usage: critical_speed CASE.ini\n"), 2;

@@ -1,5 +1,6 @@
 #include "dfcont/elements/catalog.hpp"
 
+#include <cstdlib>
 #include <filesystem>
 
 #include "dfcont/elements/builtin.hpp"
@@ -20,8 +21,20 @@ std::string resolve_data_path(const std::string& path, const std::string& base_d
 
 namespace {
 
-// The shipped synthetic geometry (for `dfcont df` without a file); case files name their own.
-const char* kDefaultGeometry = DFCONT_SOURCE_DIR "/cases/data/synthetic_wheelrail.csv";
+// The shipped synthetic geometry (for `dfcont df` without a file; case files name their own):
+// from $DFCONT_DATA_DIR, else the installed data directory, else this build's source tree.
+std::string default_geometry() {
+  const char* file = "synthetic_wheelrail.csv";
+  std::vector<std::string> dirs;
+  if (const char* env = std::getenv("DFCONT_DATA_DIR"); env && *env) dirs.push_back(env);
+  dirs.push_back(DFCONT_INSTALL_DATA_DIR);
+#ifdef DFCONT_SOURCE_DIR
+  dirs.push_back(DFCONT_SOURCE_DIR "/cases/data");
+#endif
+  for (const auto& d : dirs)
+    if (fs::exists(fs::path(d) / file)) return (fs::path(d) / file).string();
+  return (fs::path(dirs.front()) / file).string();  // missing everywhere: the read names this path
+}
 
 // The table named by parameter 'file'; a read error also names the element and the parameter.
 io::Table read_file_param(const Params& p) {
@@ -134,7 +147,7 @@ std::vector<ElementInfo> build_catalog() {
                  return std::make_shared<Contact>(n, p.num("K"), p.num("d_st"));
                }});
   c.push_back({"tabulated", "law f(z) from a CSV table", "3-5, 3-15..3-17",
-               {{"file", kDefaultGeometry, "CSV file (header row)", D::text},
+               {{"file", default_geometry(), "CSV file (header row)", D::text},
                 {"x", "", "grid column (default: first)", D::text},
                 {"f", "", "value column (default: second)", D::text},
                 {"scale", "1", "factor applied to the values", D::any},
@@ -143,7 +156,7 @@ std::vector<ElementInfo> build_catalog() {
                make_table});
   c.push_back({"wheelrail", "wheel/rail constraint function from a geometry table (y, dr, ddelta, phi)",
                "3-15..3-19, 3-38..3-41",
-               {{"file", kDefaultGeometry, "CSV with columns y, dr = rL - rR, ddelta = deltaL - deltaR, phi", D::text},
+               {{"file", default_geometry(), "CSV with columns y, dr = rL - rR, ddelta = deltaL - deltaR, phi", D::text},
                 {"quantity", "conicity",
                  "conicity (dr/2) | roll_coefficient (dr/2a) | contact_angle (a ddelta/2) | roll (a phi) | "
                  "gravitational (W (phi + ddelta/2))",
