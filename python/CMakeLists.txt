@@ -1,7 +1,8 @@
 # The Python package `dfcont`: the compiled module _dfcont (pybind11) and __init__.py, laid out
 # in the build tree as an importable package (build/python/dfcont) and installed into the
 # interpreter's site directory under the install prefix.
-pybind11_add_module(dfcont_python module.cpp)
+# NO_EXTRAS: no LTO pass (it doubles the build time for no measurable gain in a thin binding).
+pybind11_add_module(dfcont_python NO_EXTRAS module.cpp)
 set(dfcont_py_dir ${PROJECT_BINARY_DIR}/python/dfcont)
 set_target_properties(dfcont_python PROPERTIES OUTPUT_NAME _dfcont LIBRARY_OUTPUT_DIRECTORY ${dfcont_py_dir})
 target_compile_options(dfcont_python PRIVATE ${DFCONT_WARNINGS})
