@@ -233,8 +233,12 @@ PYBIND11_MODULE(_dfcont, m) {
                              "per row, the problem's unknowns (float64)")
       .def("csv", [](const PyRecord& p) { return io::record_csv(p.r); }, "branch.csv as text")
       .def("write", [](const PyRecord& p, const std::string& dir) {
+        // The CLI's rule: a directory another command (or call) wrote is refused, never replaced.
+        io::check_writable(dir);
+        io::claim_output_dir(dir, p.provenance.native().value("command_line", std::string("python")));
         io::write_record(p.r, dir, io::Json::object().set("provenance", p.provenance));
-      }, "dir"_a, "writes the CLI's files (CSV, summary.json, SVG and PNG) into dir")
+      }, "dir"_a, "writes the CLI's files (CSV, summary.json, SVG and PNG) into dir; a directory another command "
+                  "wrote is refused (dfcont.Error), one this call wrote is replaced")
       .def("__len__", [](const PyRecord& p) { return p.r.rows.size(); })
       .def("__repr__", [](const PyRecord& p) { return repr(p.r); });
 

@@ -149,7 +149,8 @@ bool dimensionless(const fs::path& c) {
 }
 
 // Every analysis section of every shipped case, run as a user would (random response with
-// integrals to 1e-9 instead of 1e-12: the freight cars' 9-DOF PSDs in a third of the time).
+// integrals to 1e-6 instead of 1e-12: the plots' structure does not depend on the last digits,
+// and the freight cars' 9-DOF fixed points take seconds instead of minutes).
 std::vector<PlotRun> shipped_runs() {
   std::vector<PlotRun> runs;
   std::vector<fs::path> cases;
@@ -163,7 +164,7 @@ std::vector<PlotRun> shipped_runs() {
     for (const char* a : {"hunting", "forced", "random"})
       if (ss.str().find(std::string("\n[") + a + "]") != std::string::npos)
         runs.push_back({std::string(a) + "_" + c.stem().string(),
-                        std::string(a) + " " + c.string() + (std::string(a) == "random" ? " --set random.rel_tol=1e-9" : ""),
+                        std::string(a) + " " + c.string() + (std::string(a) == "random" ? " --set random.rel_tol=1e-6" : ""),
                         !dimensionless(c)});
   }
   runs.push_back({"simulate_freight_car_loaded", "simulate " + cases_dir() + "/freight_car_loaded.ini", true});

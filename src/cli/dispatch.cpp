@@ -34,6 +34,7 @@ const std::vector<Command>& commands() {
       {"validate", "DF results against simulation: points along a branch, ramp-down, frequency sweeps", run_validate},
       {"keys", "every key a case's model and sections accept, with its value or default", run_keys},
       {"plot", "several result directories on one figure (loci, responses, PSDs), a colour each", run_plot},
+      {"conicity", "equivalent conicity after EN 15302 from a rolling-radius-difference table", run_conicity},
   };
   return list;
 }

@@ -215,3 +215,16 @@ def test_hunting_restarts_from_a_saved_fold_as_the_cli_does(tmp_path):
     assert_same_record(rec, again, "branch")
     with pytest.raises(dfcont.Error, match="no row 100000"):
         dfcont.Case(case("wheelset_deadband")).hunting(start=f"{saved}:100000")
+
+
+def test_write_gives_the_clis_files_and_never_clobbers_another_run(tmp_path):
+    rec = dfcont.Case(case("wheelset_deadband")).hunting()
+    mine = tmp_path / "mine"
+    rec.write(str(mine))
+    rec.write(str(mine))  # its own directory: replaced
+    assert_same_record(rec, mine, "branch")
+    assert json.load(open(mine / "summary.json"))["provenance"]["command_line"].startswith("python:")
+    theirs = tmp_path / "theirs"
+    cli(["hunting", case("rayleigh"), "--out", str(theirs)], tmp_path)
+    with pytest.raises(dfcont.Error, match="theirs"):
+        rec.write(str(theirs))
