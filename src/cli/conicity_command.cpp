@@ -26,13 +26,10 @@ int run_conicity(const std::vector<std::string>& args) {
       "out", po::value(&out_dir), "output directory (default out/conicity/TABLE)")("quiet", "no progress on stderr");
   std::string table;
   const auto vm = parse_args(args, opts, "table", table);
-  if (vm.count("help")) {
-    std::cout << opts << "\nThe wheelset's kinematic oscillation on the table's dr(y) (linear between its points),\n"
+  if (print_help(vm, opts, "The wheelset's kinematic oscillation on the table's dr(y) (linear between its points),\n"
                          "its wavelength from the exact period integral, tan(gamma_e) = e r0 (2 pi / wavelength)^2\n"
                          "(EN 15302). Writes DIR/conicity.csv, DIR/summary.json and DIR/conicity.svg.\n"
-                         "Example: dfcont conicity cases/data/synthetic_wheelrail.csv --unit ft\n";
-    return 0;
-  }
+                         "Example: dfcont conicity cases/data/synthetic_wheelrail.csv --unit ft\n")) return 0;
   if (table.empty()) throw Error("no TABLE given (see dfcont conicity --help)");
   if (!amplitudes.empty()) o.amplitudes = io::parse_number_list(amplitudes, "--amplitudes");
   for (double A : o.amplitudes)

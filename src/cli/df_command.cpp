@@ -65,12 +65,9 @@ int run_df(const std::vector<std::string>& args) {
       "bias", po::value(&bias)->default_value(0.0), "input bias B, element input units (bias + sinusoid DF)")(
       "quiet", "no progress on stderr");
   const po::variables_map vm = parse_args(args, opts, "element", kind);
-  if (vm.count("help")) {
-    std::cout << opts << "\nWrites DIR/df.csv (amplitude, gain_in_phase, gain_quadrature, mean_output,\n"
+  if (print_help(vm, opts, "Writes DIR/df.csv (amplitude, gain_in_phase, gain_quadrature, mean_output,\n"
                          "numeric_in_phase, numeric_quadrature, sigma, gain, damping_gain) and DIR/df.svg.\n"
-                         "Example: dfcont df deadband --set K=3 --set delta=1\n";
-    return 0;
-  }
+                         "Example: dfcont df deadband --set K=3 --set delta=1\n")) return 0;
   if (vm.count("list")) {
     list_elements(std::cout);
     return 0;

@@ -110,6 +110,13 @@ std::optional<CaseArgs> parse_case_args(const std::string& command, const std::v
   return a;
 }
 
+bool print_help(const boost::program_options::variables_map& vm, const boost::program_options::options_description& opts,
+                const std::string& text) {
+  if (!vm.count("help")) return false;
+  std::cout << opts << "\n" << text;
+  return true;
+}
+
 void claim_output(const CaseArgs& a) { io::claim_output_dir(a.out_dir, a.command_line); }
 
 void add_harmonic_options(boost::program_options::options_description& own) {

@@ -16,13 +16,10 @@ int run_keys(const std::vector<std::string>& args) {
   opts.add_options()("help", "this text")("set", po::value(&sets)->composing(), "override a case key first");
   std::string case_path;
   const auto vm = parse_args(args, opts, "case", case_path);
-  if (vm.count("help")) {
-    std::cout << opts << "\nLists every key the case's model and sections read, as the case gives it or\n"
+  if (print_help(vm, opts, "Lists every key the case's model and sections read, as the case gives it or\n"
                          "with the default used (marked), in the case file's INI form, each with its unit\n"
                          "and meaning as a comment.\n"
-                         "Example: dfcont keys cases/wheelset_deadband.ini\n";
-    return 0;
-  }
+                         "Example: dfcont keys cases/wheelset_deadband.ini\n")) return 0;
   if (case_path.empty()) throw Error("no CASE file given (see dfcont keys --help)");
   std::string section;
   for (const auto& k : analysis::case_key_docs(case_path, sets)) {

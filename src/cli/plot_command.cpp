@@ -107,14 +107,11 @@ int run_plot(const std::vector<std::string>& args) {
       "y", po::value(&y), "column for the y axis (default: each record's own)")(
       "title", po::value(&title), "figure title (default: the first record's)")("quiet", "no progress on stderr");
   const po::variables_map vm = parse_args(args, opts, "dir", dirs);
-  if (vm.count("help")) {
-    std::cout << opts << "\nOverlays the results in DIR... (each written by hunting, forced, random or shoot) on one\n"
+  if (print_help(vm, opts, "Overlays the results in DIR... (each written by hunting, forced, random or shoot) on one\n"
                          "figure, a colour per directory (stable solid, unstable dashed). Their x and y must be\n"
                          "the same quantities in the same units. Writes DIR/plot.svg (PNG beside it with\n"
                          "rsvg-convert) and DIR/plot.json (the sources).\n"
-                         "Example: dfcont plot out/hunting/wheelset_deadband out/hunting/vehicle_wheelset\n";
-    return 0;
-  }
+                         "Example: dfcont plot out/hunting/wheelset_deadband out/hunting/vehicle_wheelset\n")) return 0;
   if (dirs.empty()) throw Error("no result directory given (see dfcont plot --help)");
   std::vector<Source> src;
   for (const auto& d : dirs) src.push_back(read_source(d, x, y));

@@ -29,6 +29,10 @@ boost::program_options::variables_map parse_args(const std::vector<std::string>&
                                                  const boost::program_options::options_description& opts,
                                                  const std::string& positional_name, std::vector<std::string>& positionals);
 
+// --help: prints the options, then `text` (what the command writes, an example); true when asked.
+bool print_help(const boost::program_options::variables_map& vm, const boost::program_options::options_description& opts,
+                const std::string& text);
+
 // What every CASE command shares: the case path, --set overrides, --out, --quiet.
 struct CaseArgs {
   std::string case_path, out_dir;
