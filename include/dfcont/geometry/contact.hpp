@@ -1,0 +1,70 @@
+#pragma once
+// Rigid wheel/rail contact of a wheelset on straight track (no yaw): for a lateral wheelset
+// displacement y the wheelset's roll is the one at which both wheels touch their rails at
+// once; each contact is the minimum of the vertical gap between the wheel and the rail, found
+// on the merged vertices of both polylines and refined by a parabola through its neighbours.
+// Sides follow the seed: y is positive towards the left rail, dr = r_left - r_right, and the
+// roll phi is positive when it raises the left wheel.
+#include <string>
+#include <vector>
+
+#include "dfcont/geometry/profile.hpp"
+
+namespace dfcont::geometry {
+
+struct TrackSetup {
+  Profile wheel_left, wheel_right, rail_left, rail_right;  // each in its own local frame
+  double r0_left = 460.0, r0_right = 460.0;  // tape-circle radii, mm
+  double gauge = 1435.0;                     // between the gauge points, mm
+  double gauge_height = 14.0;                // gauge point below the rail top, mm
+  double flange_back = 1360.0;               // between the wheels' back faces, mm
+  double tape_offset = 70.0;                 // back face to tape circle, mm
+  double two_point_tol = 0.01;               // a second gap minimum this close is a second contact, mm
+  bool roll = true;                          // false: the wheelset kept level (each wheel drops alone)
+};
+
+struct ContactSide {
+  double radius = 0.0;        // rolling radius, mm
+  double wheel_y = 0.0;       // contact on the wheel profile (its local y), mm
+  double rail_y = 0.0;        // contact on the rail profile (its local y), mm
+  double angle = 0.0;         // contact angle in the wheelset frame (the wheel's slope), rad
+  double track_angle = 0.0;   // the same in the track frame (roll included), rad
+  int points = 1;             // 2: a second contact within two_point_tol
+  double second_wheel_y = 0.0, second_gap = 0.0;
+};
+
+struct ContactState {
+  double y = 0.0, roll = 0.0;  // mm, rad
+  ContactSide left, right;
+  double dr() const { return left.radius - right.radius; }
+};
+
+class ContactGeometry {
+ public:
+  explicit ContactGeometry(TrackSetup setup);
+  // The contact at lateral displacement y (mm); `roll_guess` seeds the roll search.
+  ContactState solve(double y, double roll_guess = 0.0) const;
+  std::vector<ContactState> table(const std::vector<double>& ys) const;  // each seeded by the last
+  const TrackSetup& setup() const { return s_; }
+
+ private:
+  struct Side {  // one wheel over its rail: sign +1 for the left (y > 0) side, -1 for the right
+    const Profile* wheel;
+    double r0, sign, Xw, Xr;
+    std::vector<double> rail_Y, rail_Z;  // the rail in the track frame, Y increasing
+  };
+  struct Gap {  // the smallest vertical wheel-rail gap with the axle at height 0
+    double g = 0.0, Y = 0.0, wheel_y = 0.0;
+    int points = 1;
+    double second_wheel_y = 0.0, second_gap = 0.0;
+  };
+  Gap gap(const Side& side, double y, double roll, bool detail) const;
+  void fill_sides(ContactState& st) const;  // both contacts at st.y, st.roll
+  TrackSetup s_;
+  std::vector<Side> sides_;  // left, right
+};
+
+// A point's rail gauge point: the innermost point of the rail `gauge_height` below its top.
+double gauge_point(const Profile& rail, double gauge_height);
+
+}  // namespace dfcont::geometry
