@@ -11,7 +11,7 @@ cd "$(dirname "$0")/.."
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 mkdir -p "$work/cases"
-cp -r cases/data "$work/cases/"
+cp -r cases/data cases/*.ini "$work/cases/"  # the others too: a case may name another (geometry)
 cases=(cases/*.ini)
 values=("0" "-1" "1e300" "-1e-300" "nan" "inf" "" "abc" "1,,2" "1e-12" "999999999" "0.5" "-0" "1e9" "2,2,2,2")
 fail=0
@@ -30,7 +30,8 @@ for ((i = 0; i < runs; i++)); do
     3) awk -v n="$line" '{ print } NR==n { print }' "$src" ;;
     4) awk -v n="$line" -v v="$value" 'NR==n { print v "=" v; next } { print }' "$src" ;;
   esac > "$work/cases/$name"
-  if grep -q '^\[hunting\]' "$work/cases/$name"; then cmd=hunting
+  if grep -q '^\[wheel\]' "$work/cases/$name"; then cmd=geometry
+  elif grep -q '^\[hunting\]' "$work/cases/$name"; then cmd=hunting
   elif grep -q '^\[forced\]' "$work/cases/$name"; then cmd=forced
   elif grep -q '^\[random\]' "$work/cases/$name"; then cmd=random
   else cmd=hunting; fi
@@ -44,6 +45,7 @@ for ((i = 0; i < runs; i++)); do
       "$([ $rc -eq 124 ] && echo '(time-out)' || echo '(signal)')"
     tail -n 3 "$work/err"
   fi
+  cp "$src" "$work/cases/$name"  # unmutated again for the cases that name it
 done
 summary=""
 for k in "${!rcs[@]}"; do summary+=" exit $k: ${rcs[$k]};"; done

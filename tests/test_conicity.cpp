@@ -7,20 +7,6 @@
 #include "test_util.hpp"
 
 namespace dfcont::test {
-namespace {
-
-// The rows of a long-format table (case, ...) grouped by case, each column by name.
-std::map<std::string, std::map<std::string, std::vector<double>>> by_case(const std::string& file) {
-  const io::Table t = io::read_table(std::string(DFCONT_TEST_DATA) + "/en15302/" + file, {"case"});
-  std::map<std::string, std::map<std::string, std::vector<double>>> out;
-  const auto& c = t.text_column("case");
-  for (std::size_t k = 0; k < t.names.size(); ++k)
-    if (!t.columns[k].empty())
-      for (std::size_t i = 0; i < c.size(); ++i) out[c[i]][t.names[k]].push_back(t.columns[k][i]);
-  return out;
-}
-
-}  // namespace
 
 TEST(Conicity, ACone) {
   // Δr = 2 tanγ y: the kinematic oscillation is harmonic with tanγe = tanγ at every amplitude.
@@ -49,8 +35,8 @@ TEST(Conicity, AsymmetricConeMovesTheCentre) {
 }
 
 TEST(Conicity, EN15302ReferenceCombinationsInsideTheirBand) {
-  const auto dr = by_case("en15302_delta_r.csv");
-  const auto ref = by_case("en15302_reference_conicity.csv");
+  const auto dr = en15302_by_case("en15302_delta_r.csv");
+  const auto ref = en15302_by_case("en15302_reference_conicity.csv");
   ASSERT_EQ(dr.size(), 9u);
   for (const auto& [name, cols] : ref) {
     const geometry::RollingRadiusDifference r(dr.at(name).at("y_mm"), dr.at(name).at("delta_r_mm"), name);

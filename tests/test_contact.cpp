@@ -5,6 +5,8 @@
 #include "dfcont/geometry/conicity.hpp"
 #include "dfcont/geometry/contact.hpp"
 #include "dfcont/io/table.hpp"
+#include <nlohmann/json.hpp>
+#include <unistd.h>
 #include "test_util.hpp"
 
 namespace dfcont::test {
@@ -12,15 +14,6 @@ namespace {
 
 const std::string kEN = std::string(DFCONT_TEST_DATA) + "/en15302/";
 
-std::map<std::string, std::map<std::string, std::vector<double>>> by_case(const std::string& file) {
-  const io::Table t = io::read_table(kEN + file, {"case", "right_wheel", "left_wheel", "rail"});
-  std::map<std::string, std::map<std::string, std::vector<double>>> out;
-  const auto& c = t.text_column("case");
-  for (std::size_t k = 0; k < t.names.size(); ++k)
-    if (!t.columns[k].empty())
-      for (std::size_t i = 0; i < c.size(); ++i) out[c[i]][t.names[k]].push_back(t.columns[k][i]);
-  return out;
-}
 
 // EN 15302's right wheel is the one y moves towards, the seed's (and dfcont's) left.
 geometry::ContactGeometry en_case(const std::string& name, bool roll = false) {
@@ -49,8 +42,8 @@ TEST(Contact, EN15302ConicityFromTheProfiles) {
   // Profiles -> contact -> Δr -> conicity, against the standard's Δr tables and its reference
   // conicities with their band (ref ± min(0.05, 0.5 ref)): 459 of 466 amplitudes inside; wheel
   // I's flat worn tread (E4, E8) jumps between contact points and leaves six outside.
-  const auto ref_dr = by_case("en15302_delta_r.csv");
-  const auto ref_c = by_case("en15302_reference_conicity.csv");
+  const auto ref_dr = en15302_by_case("en15302_delta_r.csv");
+  const auto ref_c = en15302_by_case("en15302_reference_conicity.csv");
   int in_band = 0, compared = 0;
   for (const auto& [name, cols] : ref_dr) {
     const auto& y = cols.at("y_mm");
@@ -117,6 +110,53 @@ TEST(Contact, AnalyticS1002AndUIC60MatchTheBenchmarkPointTables) {
     EXPECT_NEAR(a.dr(), w.dr(), std::fabs(y) <= 5.0 ? 0.01 : 0.1) << y;
     if (std::fabs(y) <= 5.0) EXPECT_NEAR(a.dr(), r.dr(), 0.06) << y;
   }
+}
+
+namespace {
+double result(const std::filesystem::path& summary, const std::string& name) {
+  std::ifstream in(summary);
+  return nlohmann::json::parse(in).at("results").at(name).at("value").get<double>();
+}
+}  // namespace
+
+TEST(Contact, GeometryCommandWritesTheTableAWheelsetReads) {
+  // dfcont geometry on the shipped pair, its table in ft; the S1002 hunting case reads the
+  // geometry case directly, and the same locus comes out when it reads the written CSV instead.
+  namespace fs = std::filesystem;
+  const fs::path out = fs::temp_directory_path() / ("dfcont_geometry_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string cases = std::string(DFCONT_SOURCE_DIR) + "/cases/";
+  std::string err;
+  ASSERT_EQ(cli("geometry " + cases + "geometry_s1002_uic60.ini --set table.unit=ft --quiet --out " + (out / "g").string(), &err), 0) << err;
+  const auto t = io::read_table((out / "g" / "geometry.csv").string(), {"label"});
+  ASSERT_EQ(t.column("y").size(), 201u);
+  for (double c : t.column("converged")) EXPECT_EQ(c, 1.0);
+  // Flange contact (the left contact angle above 60 degrees) once y passes the flangeway clearance.
+  const double flange = result(out / "g" / "summary.json", "flange_contact_y") * 304.8;
+  EXPECT_GT(flange, 5.0);
+  EXPECT_LT(flange, 8.0);
+  EXPECT_GE(expect_outputs_match_schemas(out / "g"), 3);
+  ASSERT_EQ(cli("hunting " + cases + "wheelset_s1002.ini --quiet --out " + (out / "ini").string(), &err), 0) << err;
+  ASSERT_EQ(cli("hunting " + cases + "wheelset_s1002.ini --set wheelset.geometry=" + (out / "g" / "geometry.csv").string() +
+                " --set wheelset.geometry_unit= --quiet --out " + (out / "csv").string(), &err), 0) << err;
+  for (const char* r : {"linear_critical_speed", "nonlinear_critical_speed"})
+    EXPECT_TRUE(near_rel(result(out / "ini" / "summary.json", r), result(out / "csv" / "summary.json", r), 1e-9)) << r;
+  fs::remove_all(out);
+}
+
+TEST(Contact, BadGeometryCasesNameTheKey) {
+  const std::string c = std::string(DFCONT_SOURCE_DIR) + "/cases/geometry_s1002_uic60.ini";
+  auto fails = [&](const std::string& set, std::initializer_list<const char*> words) {
+    std::string err;
+    EXPECT_EQ(cli("geometry " + c + " --set " + set + " --quiet --out /tmp/dfcont_never_written", &err), 2) << set;
+    for (const char* w : words) EXPECT_NE(err.find(w), std::string::npos) << set << ": " << err;
+    EXPECT_FALSE(std::filesystem::exists("/tmp/dfcont_never_written")) << set;
+  };
+  fails("wheel.profile=missing.csv", {"wheel.profile", "missing.csv"});
+  fails("rail.profile=s1002", {"rail.profile", "wheel profile"});
+  fails("track.flange_back=1500", {"track.flange_back", "1500"});
+  fails("table.unit=yd", {"table.unit", "yd"});
+  fails("wheel.r0=-1", {"wheel.r0"});
 }
 
 }  // namespace dfcont::test

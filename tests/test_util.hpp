@@ -17,6 +17,7 @@
 #include "dfcont/core/branch_record.hpp"
 #include "dfcont/elements/catalog.hpp"
 #include "dfcont/error.hpp"
+#include "dfcont/io/table.hpp"
 #include "dfcont/models/builtin_models.hpp"
 
 namespace dfcont::test {
@@ -26,6 +27,19 @@ namespace dfcont::test {
 int expect_outputs_match_schemas(const std::filesystem::path& dir);
 
 // A model from case keys given as overrides only (no file): `base` then `extra`, all keys used.
+// The rows of an EN 15302 long-format table (tests/data/en15302/FILE: case, ...) grouped by case,
+// each numeric column by name.
+inline std::map<std::string, std::map<std::string, std::vector<double>>> en15302_by_case(const std::string& file) {
+  const io::Table t =
+      io::read_table(std::string(DFCONT_TEST_DATA) + "/en15302/" + file, {"case", "right_wheel", "left_wheel", "rail"});
+  std::map<std::string, std::map<std::string, std::vector<double>>> out;
+  const auto& c = t.text_column("case");
+  for (std::size_t k = 0; k < t.names.size(); ++k)
+    if (!t.columns[k].empty())
+      for (std::size_t i = 0; i < c.size(); ++i) out[c[i]][t.names[k]].push_back(t.columns[k][i]);
+  return out;
+}
+
 inline model::Model model_from_sets(std::vector<std::string> base, const std::vector<std::string>& extra) {
   base.insert(base.end(), extra.begin(), extra.end());
   io::CaseConfig cfg("", base);

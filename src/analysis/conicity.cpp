@@ -6,10 +6,14 @@
 namespace dfcont::analysis {
 
 core::BranchRecord conicity_record(const std::string& table, const ConicityOptions& o) {
-  const io::Table t = io::read_table(table);
-  const geometry::RollingRadiusDifference dr(t.column(o.y_column), t.column(o.dr_column), table);
+  const io::Table t = io::read_table(table, {"label"});
+  return conicity_record(t.column(o.y_column), t.column(o.dr_column), table, o);
+}
+
+core::BranchRecord conicity_record(const std::vector<double>& y, const std::vector<double>& dr_values,
+                                   const std::string& table, const ConicityOptions& o) {
+  const geometry::RollingRadiusDifference dr(y, dr_values, table);
   std::vector<double> amps = o.amplitudes;
-  const auto& y = t.column(o.y_column);
   if (amps.empty()) {
     const double span = y.back() - y.front();
     for (int k = 0; k < 50; ++k) amps.push_back(span * (0.01 + 0.44 * k / 49.0));

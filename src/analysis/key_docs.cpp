@@ -1,11 +1,13 @@
 // Units and meanings of case keys, for `dfcont keys`. Units in braces are the case's own:
 // {p} the continuation parameter's, {ref} the hunting reference DOF's, {out} the forced output
 // DOF's, {in} the inputs'. Model parameters carry their own (specs, [parameters] comments).
+#include <algorithm>
 #include <map>
 #include <optional>
 
 #include "dfcont/analysis/case.hpp"
 #include "dfcont/elements/catalog.hpp"
+#include "dfcont/geometry/track_case.hpp"
 #include "dfcont/io/text.hpp"
 #include "dfcont/models/expressions.hpp"
 
@@ -125,6 +127,31 @@ const std::map<std::string, Doc>& docs() {
       {"wheelset.flange_delta", {"length", "flange clearance"}},
       {"wheelset.geometry", {"-", "wheel/rail geometry table (instead of lambda, a1, Delta1)"}},
       {"wheelset.interp", {"-", "interpolation of the geometry table"}},
+      {"wheelset.geometry_unit", {"-", "length unit of the table when 'geometry' names a geometry case (.ini)"}},
+      // Geometry cases (dfcont geometry).
+      {"wheel.profile", {"-", "s1002 (analytic sections) or a CSV point table (y, z)"}},
+      {"wheel.profile_right", {"-", "the right wheel's profile when it differs"}},
+      {"wheel.r0", {"mm", "tape-circle radius"}},
+      {"wheel.r0_right", {"mm", "the right wheel's tape-circle radius"}},
+      {"wheel.step", {"mm", "sampling of an analytic profile"}},
+      {"wheel.z_down", {"-", "the table's z points down"}},
+      {"wheel.mirror", {"-", "the table's y is positive towards the track centre"}},
+      {"rail.profile", {"-", "uic60 (arcs, un-inclined) or a CSV point table (y, z)"}},
+      {"rail.inclination", {"-", "slope the rail is turned towards the track centre (1:40 = 0.025)"}},
+      {"rail.step", {"mm", "sampling of an analytic profile"}},
+      {"rail.z_down", {"-", "the table's z points down"}},
+      {"rail.mirror", {"-", "the table's y is positive towards the track centre"}},
+      {"track.gauge", {"mm", "track gauge between the gauge points"}},
+      {"track.gauge_height", {"mm", "gauge point below the rail top"}},
+      {"track.flange_back", {"mm", "distance between the wheels' back faces"}},
+      {"track.tape_offset", {"mm", "back face to tape circle"}},
+      {"track.roll", {"-", "true: the wheelset rolls until both wheels touch; false: kept level"}},
+      {"table.y_min", {"mm", "first lateral displacement"}},
+      {"table.y_max", {"mm", "last lateral displacement"}},
+      {"table.points", {"-", "lateral displacements tabulated"}},
+      {"table.unit", {"-", "length unit of the written tables (mm, m, in, ft)"}},
+      {"table.amplitudes", {"mm", "amplitudes of the equivalent conicity (default 1 to 7.5 mm)"}},
+      {"table.two_point_tol", {"mm", "a second gap minimum this close is a second contact"}},
   };
   return d;
 }
@@ -147,10 +174,28 @@ std::optional<Doc> find_doc(const std::string& key, const std::map<std::string, 
   return std::nullopt;
 }
 
+// A geometry case ([wheel], [rail], [track], [table]; no model).
+std::vector<KeyInfo> geometry_key_docs(io::CaseConfig& cfg) {
+  geometry::read_track_case(cfg);
+  cfg.finish();
+  std::vector<KeyInfo> out;
+  for (const auto& u : cfg.uses()) {
+    KeyInfo k{u.key, u.value, "", "", u.is_default};
+    if (const auto d = find_doc(u.key, {})) k.unit = d->unit, k.meaning = d->meaning;
+    out.push_back(k);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<KeyInfo> case_key_docs(const std::string& path, const std::vector<std::string>& overrides) {
   io::CaseConfig cfg(path, overrides);
+  auto has = [&](const std::string& name) {
+    const auto v = cfg.sections(name);
+    return std::find(v.begin(), v.end(), name) != v.end();
+  };
+  if (!has("model") && has("wheel")) return geometry_key_docs(cfg);
   const Case c = read_case(cfg);
   const std::vector<io::CaseConfig::KeyUse> uses = cfg.uses();
   const model::Model& m = c.model;

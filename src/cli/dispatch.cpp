@@ -35,6 +35,7 @@ const std::vector<Command>& commands() {
       {"keys", "every key a case's model and sections accept, with its value or default", run_keys},
       {"plot", "several result directories on one figure (loci, responses, PSDs), a colour each", run_plot},
       {"conicity", "equivalent conicity after EN 15302 from a rolling-radius-difference table", run_conicity},
+      {"geometry", "wheel/rail contact geometry from profiles: dr, contact angles, roll, conicity, DFs", run_geometry},
   };
   return list;
 }

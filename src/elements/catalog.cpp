@@ -6,6 +6,7 @@
 #include "dfcont/elements/builtin.hpp"
 #include "dfcont/elements/tabulated.hpp"
 #include "dfcont/error.hpp"
+#include "dfcont/geometry/track_case.hpp"
 #include "dfcont/io/table.hpp"
 
 namespace dfcont::elements {
@@ -39,7 +40,7 @@ std::string default_geometry() {
 // The table named by parameter 'file'; a read error also names the element and the parameter.
 io::Table read_file_param(const Params& p) {
   try {
-    return io::read_table(resolve_data_path(p.text("file")));
+    return io::read_table(resolve_data_path(p.text("file")), {"label"});  // a record's branch.csv too
   } catch (const Error& e) {
     throw Error(p.owner() + ": parameter 'file' = '" + p.text("file") + "': " + e.what());
   }
@@ -61,7 +62,16 @@ ElementPtr make_table(const std::string& name, const Params& p) {
 
 // Wheel/rail constraint functions (seed 3-15..3-19): the tabulated law whose DF is the named gain.
 ElementPtr make_wheelrail(const std::string& name, const Params& p) {
-  const io::Table t = read_file_param(p);
+  const std::string file = resolve_data_path(p.text("file"));
+  const bool from_case = file.size() > 4 && file.compare(file.size() - 4, 4, ".ini") == 0;
+  if (!from_case && !p.text("unit").empty()) p.fail("unit", "applies to a geometry case (.ini) only");
+  io::Table t;
+  try {
+    t = from_case ? geometry::contact_table_for(file, p.text("unit")) : read_file_param(p);
+  } catch (const Error& e) {
+    if (!from_case) throw;
+    throw Error(p.owner() + ": parameter 'file' = '" + p.text("file") + "': " + e.what());
+  }
   const std::string q = p.text("quantity");
   const double a = p.num("a"), W = p.num("W");
   const auto& y = t.column("y");
@@ -156,7 +166,11 @@ std::vector<ElementInfo> build_catalog() {
                make_table});
   c.push_back({"wheelrail", "wheel/rail constraint function from a geometry table (y, dr, ddelta, phi)",
                "3-15..3-19, 3-38..3-41",
-               {{"file", default_geometry(), "CSV with columns y, dr = rL - rR, ddelta = deltaL - deltaR, phi", D::text},
+               {{"file", default_geometry(),
+                 "CSV with columns y, dr = rL - rR, ddelta = deltaL - deltaR, phi; or a geometry case (.ini) "
+                 "whose profiles give the table",
+                 D::text},
+                {"unit", "", "length unit of a geometry case's table (mm, m, in, ft; default the case's own)", D::text},
                 {"quantity", "conicity",
                  "conicity (dr/2) | roll_coefficient (dr/2a) | contact_angle (a ddelta/2) | roll (a phi) | "
                  "gravitational (W (phi + ddelta/2))",

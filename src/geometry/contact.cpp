@@ -58,16 +58,24 @@ void refine(const double* Y, const double* g, double& Ymin, double& gmin) {
 
 }  // namespace
 
-ContactGeometry::Gap ContactGeometry::gap(const Side& d, double y, double roll, bool detail) const {
+ContactGeometry::Gap ContactGeometry::gap(const Side& d, double y, double roll, const Window* window) const {
   const Profile& w = *d.wheel;
   const double c = std::cos(roll), sn = std::sin(roll);
-  // Wheel points over the rail, in the track frame with the axle at height 0.
+  // Wheel points over the rail (or the window), in the track frame with the axle at height 0.
   const double margin = 2.0 + std::fabs(sn) * (d.r0 + 60.0);
-  const double Ylo = d.rail_Y.front() - margin, Yhi = d.rail_Y.back() + margin;
-  std::vector<double> WY, WZ, Ws;
-  WY.reserve(w.y.size()), WZ.reserve(w.y.size()), Ws.reserve(w.y.size());
-  for (std::size_t k = 0; k < w.y.size(); ++k) {
-    const std::size_t i = d.sign > 0 ? k : w.y.size() - 1 - k;
+  double Ylo = d.rail_Y.front() - margin, Yhi = d.rail_Y.back() + margin;
+  if (window) Ylo = std::max(Ylo, window->lo), Yhi = std::min(Yhi, window->hi);
+  // Scratch reused across calls (a table makes thousands); one set per thread.
+  thread_local std::vector<double> tWY, tWZ, tWs, tSY, tSg;
+  auto &WY = tWY, &WZ = tWZ, &Ws = tWs, &SY = tSY, &Sg = tSg;  // the TLS lookups once
+  WY.clear(), WZ.clear(), Ws.clear(), SY.clear(), Sg.clear();
+  // Only the wheel points that can lie over the rail (roll moves them by less than the margin).
+  const double s_lo = d.sign > 0 ? Ylo - y - d.Xw - margin : -(Yhi - y) - d.Xw - margin;
+  const double s_hi = d.sign > 0 ? Yhi - y - d.Xw + margin : -(Ylo - y) - d.Xw + margin;
+  const std::size_t i0 = static_cast<std::size_t>(std::lower_bound(w.y.begin(), w.y.end(), s_lo) - w.y.begin());
+  const std::size_t i1 = static_cast<std::size_t>(std::upper_bound(w.y.begin(), w.y.end(), s_hi) - w.y.begin());
+  for (std::size_t k = i0; k < i1; ++k) {
+    const std::size_t i = d.sign > 0 ? k : i0 + i1 - 1 - k;
     const double Yw = d.sign * (d.Xw + w.y[i]), Zw = w.z[i] - d.r0;
     const double Y = y + c * Yw - sn * Zw, Z = sn * Yw + c * Zw;
     if (Y < Ylo || Y > Yhi) continue;
@@ -80,10 +88,9 @@ ContactGeometry::Gap ContactGeometry::gap(const Side& d, double y, double roll, 
   if (WY.size() < 2) throw Error(w.source + ": the wheel does not reach over its rail at y = " + fmt(y) + " mm");
   const auto& RY = d.rail_Y;
   const auto& RZ = d.rail_Z;
-  const double lo = std::max(WY.front(), RY.front()), hi = std::min(WY.back(), RY.back());
+  double lo = std::max(WY.front(), RY.front()), hi = std::min(WY.back(), RY.back());
+  if (window) lo = std::max(lo, window->lo), hi = std::min(hi, window->hi);
   // Gap samples at every vertex of either curve inside the overlap, in increasing Y.
-  std::vector<double> SY, Sg;
-  SY.reserve(WY.size() + RY.size()), Sg.reserve(WY.size() + RY.size());
   std::size_t i = 0, j = 0;
   while (i < WY.size() && WY[i] < lo) ++i;
   while (j < RY.size() && RY[j] < lo) ++j;
@@ -114,9 +121,16 @@ ContactGeometry::Gap ContactGeometry::gap(const Side& d, double y, double roll, 
   Gap out;
   out.g = Sg[k], out.Y = SY[k];
   if (k > 0 && k + 1 < SY.size()) refine(&SY[k - 1], &Sg[k - 1], out.Y, out.g);
-  if (!detail) return out;
+  // dg/droll with the contact held (envelope theorem): the wheel point rises by (Y - y) per
+  // radian and moves by -Z laterally under a rail of slope dZr/dY.
+  const std::size_t rs = seg(RY, out.Y);
+  const double rail_slope = (RZ[rs + 1] - RZ[rs]) / (RY[rs + 1] - RY[rs]);
+  out.dg = (out.Y - y) + rail_slope * interp(WY, WZ, seg(WY, out.Y), out.Y);
   out.wheel_y = interp(WY, Ws, seg(WY, out.Y), out.Y);
   // A second contact: another run of samples within two_point_tol of the minimum, clear of the first.
+  out.near_lo = out.near_hi = out.Y;
+  for (std::size_t a = 0; a < Sg.size(); ++a)
+    if (Sg[a] - out.g < kNear) out.near_lo = std::min(out.near_lo, SY[a]), out.near_hi = std::max(out.near_hi, SY[a]);
   double best = 0.0, bestY = 0.0;
   bool found = false;
   for (std::size_t a = 0; a < Sg.size();) {
@@ -135,38 +149,74 @@ ContactGeometry::Gap ContactGeometry::gap(const Side& d, double y, double roll, 
 }
 
 ContactState ContactGeometry::solve(double y, double guess) const {
-  if (!s_.roll) {
-    ContactState st;
-    st.y = y;
-    fill_sides(st);
-    return st;
-  }
-  auto f = [&](double roll) { return gap(sides_[0], y, roll, false).g - gap(sides_[1], y, roll, false).g; };
-  // f rises with the roll (the left wheel lifts, the right one sinks): widen a bracket around the guess.
-  double step = 1e-3, a = guess - step, b = guess + step, fa = f(a), fb = f(b);
-  while (fa > 0.0 || fb < 0.0) {
-    step *= 2.0;
-    if (step > 0.5) throw Error("no rigid contact on both wheels at y = " + fmt(y) + " mm (roll search failed)");
-    if (fa > 0.0) a = guess - step, fa = f(a);
-    if (fb < 0.0) b = guess + step, fb = f(b);
-  }
-  double roll = a;
-  if (fa != 0.0 && fb != 0.0) {
-    std::uintmax_t it = 100;
-    const auto r = boost::math::tools::toms748_solve(f, a, b, fa, fb, boost::math::tools::eps_tolerance<double>(48), it);
-    roll = 0.5 * (r.first + r.second);
-  } else if (fb == 0.0) {
-    roll = b;
-  }
   ContactState st;
-  st.y = y, st.roll = roll;
-  fill_sides(st);
+  st.y = y;
+  Gap l, r;
+  if (!s_.roll) {
+    l = gap(sides_[0], y, 0.0), r = gap(sides_[1], y, 0.0);
+  } else {
+    // Newton on the stretches near each gap minimum (where a small roll can move the contact),
+    // then one full evaluation to confirm; full evaluations only when that fails.
+    st.roll = guess;
+    l = gap(sides_[0], y, guess), r = gap(sides_[1], y, guess);
+    const Window wl{l.near_lo - kWindow, l.near_hi + kWindow}, wr{r.near_lo - kWindow, r.near_hi + kWindow};
+    bool ok = newton_roll(y, st.roll, l, r, &wl, &wr);
+    if (ok) {
+      l = gap(sides_[0], y, st.roll), r = gap(sides_[1], y, st.roll);
+      ok = std::fabs(l.g - r.g) <= kGapTol;
+    }
+    if (!ok) st.roll = guess, ok = newton_roll(y, st.roll, l, r);
+    if (!ok) {
+      st.roll = bracketed_roll(y, guess);
+      l = gap(sides_[0], y, st.roll), r = gap(sides_[1], y, st.roll);
+    }
+  }
+  fill_sides(st, l, r);
   return st;
 }
 
-void ContactGeometry::fill_sides(ContactState& st) const {
+// Newton on gap_left - gap_right = 0 (it rises with the roll), kept inside the bracket its
+// signs give; false when it does not converge (a contact jump in the way).
+bool ContactGeometry::newton_roll(double y, double& roll, Gap& l, Gap& r, const Window* wl, const Window* wr) const {
+  double lo = -kMaxRoll, hi = kMaxRoll, prev = 0.0, f_prev = 0.0;
+  for (int it = 0; it < 40; ++it) {
+    if (it > 0 || !wl) l = gap(sides_[0], y, roll, wl), r = gap(sides_[1], y, roll, wr);  // else: given
+    const double f = l.g - r.g;
+    if (std::fabs(f) <= kGapTol) return true;
+    // The held-contact slope first, then secants (on a flange the contact slides under the roll).
+    double df = l.dg - r.dg;
+    if (it > 0 && roll != prev) {
+      const double secant = (f - f_prev) / (roll - prev);
+      if (secant > 0.0) df = secant;
+    }
+    prev = roll, f_prev = f;
+    (f > 0.0 ? hi : lo) = roll;
+    double next = df > 0.0 ? roll - f / df : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    roll = next;
+  }
+  return false;
+}
+
+double ContactGeometry::bracketed_roll(double y, double guess) const {
+  auto f = [&](double roll) { return gap(sides_[0], y, roll).g - gap(sides_[1], y, roll).g; };
+  double step = 1e-3, a = guess - step, b = guess + step, fa = f(a), fb = f(b);
+  while (fa > 0.0 || fb < 0.0) {
+    step *= 2.0;
+    if (step > kMaxRoll) throw Error("no rigid contact on both wheels at y = " + fmt(y) + " mm (roll search failed)");
+    if (fa > 0.0) a = guess - step, fa = f(a);
+    if (fb < 0.0) b = guess + step, fb = f(b);
+  }
+  if (fa == 0.0) return a;
+  if (fb == 0.0) return b;
+  std::uintmax_t it = 100;
+  const auto r = boost::math::tools::toms748_solve(f, a, b, fa, fb, boost::math::tools::eps_tolerance<double>(48), it);
+  return 0.5 * (r.first + r.second);
+}
+
+void ContactGeometry::fill_sides(ContactState& st, const Gap& gl, const Gap& gr) const {
   auto fill = [&](const Side& d, ContactSide& c) {
-    const Gap g = gap(d, st.y, st.roll, true);
+    const Gap& g = d.sign > 0 ? gl : gr;
     const Profile& w = *d.wheel;
     c.wheel_y = g.wheel_y;
     c.rail_y = d.sign * g.Y - d.Xr;
@@ -177,15 +227,20 @@ void ContactGeometry::fill_sides(ContactState& st) const {
   };
   fill(sides_[0], st.left);
   fill(sides_[1], st.right);
+  st.residual = s_.roll ? std::fabs(gl.g - gr.g) : 0.0;
 }
 
 std::vector<ContactState> ContactGeometry::table(const std::vector<double>& ys) const {
   std::vector<ContactState> out;
   out.reserve(ys.size());
-  double guess = 0.0;
   for (double y : ys) {
+    // Seed with the line through the last two rolls (the roll is smooth between contact jumps).
+    const std::size_t n = out.size();
+    const double guess = n >= 2   ? out[n - 1].roll + (out[n - 1].roll - out[n - 2].roll) * (y - out[n - 1].y) /
+                                                      (out[n - 1].y - out[n - 2].y)
+                         : n == 1 ? out[0].roll
+                                  : 0.0;
     out.push_back(solve(y, guess));
-    guess = out.back().roll;
   }
   return out;
 }

@@ -133,9 +133,11 @@ Model wheelset_deadband(const core::ParameterSet& p) {
 }
 
 // Seed 4-7/4-8: conicity lambda(A) and gravitational stiffness K_g(A) from a geometry table.
-Model wheelset_geometry(const core::ParameterSet& p, const std::string& file, const std::string& interp) {
+Model wheelset_geometry(const core::ParameterSet& p, const std::string& file, const std::string& interp,
+                        const std::string& unit) {
   Model m = wheelset_base("wheelset_geometry", p);
   const std::map<std::string, std::string> common = {{"file", file},
+                                                     {"unit", unit},
                                                      {"a", num_text(p.get("a"))},
                                                      {"W", num_text(p.get("W"))},
                                                      {"interp", interp},
@@ -182,7 +184,8 @@ Source builtin_source(io::CaseConfig& cfg, const std::string& type) {
     } else {
       const std::string file = elements::resolve_data_path(cfg.text("wheelset.geometry"), cfg.dir());
       const std::string interp = cfg.text("wheelset.interp", "linear");
-      s.build = [file, interp](const core::ParameterSet& p) { return wheelset_geometry(p, file, interp); };
+      const std::string unit = cfg.text("wheelset.geometry_unit", "");  // of a geometry case's table
+      s.build = [file, interp, unit](const core::ParameterSet& p) { return wheelset_geometry(p, file, interp, unit); };
     }
   } else if (type == "rayleigh") {
     read_specs(s.params, cfg, "rayleigh", rayleigh_specs());

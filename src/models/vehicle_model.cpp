@@ -45,7 +45,7 @@ struct Connection {
   std::map<std::string, std::string> texts;             // and its text parameters (file, interp)
 };
 struct Wheelset {
-  std::string name, geometry, interp;
+  std::string name, geometry, interp, geometry_unit;
   ExprPtr lateral, yaw, rail, speed, f11, f12, f22, f33, a, r0, W, delta0, lambda, a1, Delta1, flange_K, flange_delta;
 };
 
@@ -259,6 +259,7 @@ void Definition::read_wheelset(io::CaseConfig& cfg, const std::string& section) 
   if (auto g = sec.take("geometry")) {
     w.geometry = elements::resolve_data_path(*g, cfg.dir());
     w.interp = sec.take("interp").value_or("linear");
+    w.geometry_unit = sec.take("geometry_unit").value_or("");  // of a geometry case's table
     if (!w.W) throw Error(keys_.where(section) + "]: a geometry table needs the axle load 'W'");
     files.push_back(w.geometry);
   } else {
@@ -339,7 +340,8 @@ void Definition::add_wheelset(Snapshot& S, const Wheelset& w) {
     add_linear(S, cp, kc, 0.0, cy, zero_d, minus_gr, zero_g);
   } else {
     const std::map<std::string, std::string> common = {{"file", w.geometry}, {"a", fmt(a)}, {"W", fmt(W)},
-                                                       {"interp", w.interp}, {"extrapolation", "linear"}};
+                                                       {"interp", w.interp}, {"extrapolation", "linear"},
+                                                       {"unit", w.geometry_unit}};
     auto with = [&](const char* q) { auto c = common; c["quantity"] = q; return c; };
     S.elements.push_back({"wheelrail", w.name + "_gravitational", with("gravitational"), cy, zero_d, cy, minus_gr, zero_g});
     S.elements.push_back({"wheelrail", w.name + "_conicity", with("conicity"), cy, zero_d, (2 * f33 * a / r0) * cp, minus_gr, zero_g});

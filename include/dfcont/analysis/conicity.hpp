@@ -19,5 +19,8 @@ struct ConicityOptions {
 // Reads the table (its y and Δr columns) and tabulates tanγe; amplitudes the table cannot hold
 // are counted in the result amplitudes_outside_table (with the first reason in its note).
 core::BranchRecord conicity_record(const std::string& table, const ConicityOptions& o);
+// The same from Δr(y) in memory (`source` names it in the record and in messages).
+core::BranchRecord conicity_record(const std::vector<double>& y, const std::vector<double>& dr, const std::string& source,
+                                   const ConicityOptions& o);
 
 }  // namespace dfcont::analysis

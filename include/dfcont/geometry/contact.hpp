@@ -35,6 +35,7 @@ struct ContactSide {
 
 struct ContactState {
   double y = 0.0, roll = 0.0;  // mm, rad
+  double residual = 0.0;       // |gap left - gap right| at that roll, mm (0 for a level wheelset)
   ContactSide left, right;
   double dr() const { return left.radius - right.radius; }
 };
@@ -54,12 +55,24 @@ class ContactGeometry {
     std::vector<double> rail_Y, rail_Z;  // the rail in the track frame, Y increasing
   };
   struct Gap {  // the smallest vertical wheel-rail gap with the axle at height 0
-    double g = 0.0, Y = 0.0, wheel_y = 0.0;
+    double g = 0.0, dg = 0.0, Y = 0.0, wheel_y = 0.0;  // gap, its roll derivative, where
+    double near_lo = 0.0, near_hi = 0.0;                // Y extent of the gaps within kNear of it
     int points = 1;
     double second_wheel_y = 0.0, second_gap = 0.0;
   };
-  Gap gap(const Side& side, double y, double roll, bool detail) const;
-  void fill_sides(ContactState& st) const;  // both contacts at st.y, st.roll
+  struct Window {
+    double lo, hi;  // track Y
+  };
+  Gap gap(const Side& side, double y, double roll, const Window* window = nullptr) const;
+  void fill_sides(ContactState& st, const Gap& left, const Gap& right) const;  // from the gaps at st.roll
+  // From `left`, `right` (already evaluated at roll) when windows are given.
+  bool newton_roll(double y, double& roll, Gap& left, Gap& right, const Window* wl = nullptr,
+                   const Window* wr = nullptr) const;
+  double bracketed_roll(double y, double guess) const;
+  static constexpr double kMaxRoll = 0.5;   // rad: no wheelset rolls further
+  static constexpr double kGapTol = 1e-10;  // mm: both wheels touch
+  static constexpr double kNear = 0.2;      // mm: gaps this close to the minimum may take over under roll
+  static constexpr double kWindow = 2.0;    // mm: margin of the Newton windows
   TrackSetup s_;
   std::vector<Side> sides_;  // left, right
 };
