@@ -84,6 +84,19 @@ target_link_libraries(dfcont PUBLIC Eigen3::Eigen Boost::program_options
 # Summaries are built in nlohmann/json (io::Json holds one) and read back by dfcont plot.
 target_link_libraries(dfcont PUBLIC nlohmann_json::nlohmann_json)
 
+# Studies over MPI ranks (mpirun -n N dfcont study ...): optional, so the default build stays lean.
+option(DFCONT_MPI "build dfcont study with MPI (OpenMPI, libopenmpi-dev)" OFF)
+if(DFCONT_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)  # the C API is all dfcont calls
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  # Only the study command sees mpi.h; the rest of the library compiles as without MPI. Its -I
+  # comes first: Ipopt's include path holds MUMPS's sequential stand-in mpi.h.
+  list(TRANSFORM MPI_CXX_INCLUDE_DIRS PREPEND "-I" OUTPUT_VARIABLE dfcont_mpi_includes)
+  set_source_files_properties(src/cli/study_command.cpp PROPERTIES COMPILE_DEFINITIONS DFCONT_HAVE_MPI
+    COMPILE_OPTIONS "${dfcont_mpi_includes}")
+  target_link_libraries(dfcont PUBLIC ${MPI_CXX_LIBRARIES})
+endif()
+
 # The commit the build was configured from, for the provenance of every summary.json.
 execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} rev-parse --short HEAD OUTPUT_VARIABLE DFCONT_COMMIT
   OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE git_rc)
@@ -95,7 +108,9 @@ set_source_files_properties(src/io/provenance.cpp PROPERTIES COMPILE_DEFINITIONS
 add_executable(dfcont_cli src/cli/main.cpp)
 set_target_properties(dfcont_cli PROPERTIES OUTPUT_NAME dfcont)
 target_compile_options(dfcont_cli PRIVATE ${DFCONT_WARNINGS})
-target_link_libraries(dfcont_cli PRIVATE dfcont)
+# With MPI, libmpi loads before Ipopt's MUMPS, whose sequential build exports stand-ins for
+# MPI_Init and friends that would otherwise win the symbol lookup.
+target_link_libraries(dfcont_cli PRIVATE $<$<BOOL:${DFCONT_MPI}>:${MPI_CXX_LIBRARIES}> dfcont)
 
 # Installed package: binary, library, headers, exported targets, config with version, so that
 # find_package(dfcont 0.2 REQUIRED) and target_link_libraries(app PRIVATE dfcont::dfcont) work.

@@ -1,7 +1,7 @@
 # Sourced by setup.sh and test.sh: installs the Debian packages dfcont builds with, if missing.
 DFCONT_PACKAGES="cmake g++ make pkg-config libeigen3-dev libsundials-dev coinor-libipopt-dev \
 libboost-program-options-dev libmuparser-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev clang-14 libclang-rt-14-dev librsvg2-bin \
-python3-dev python3-pybind11 python3-numpy python3-pytest"
+python3-dev python3-pybind11 python3-numpy python3-pytest libopenmpi-dev openmpi-bin"
 
 ensure_deps() {
   local missing=()
@@ -18,7 +18,8 @@ ensure_deps() {
 
 configure_and_build() {
   if [ ! -f build/CMakeCache.txt ]; then
-    cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+    # With MPI (OpenMPI is installed above): mpirun -n N dfcont study ... and its test.
+    cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DDFCONT_MPI=ON
   fi
   cmake --build build -j"$(nproc)"
 }

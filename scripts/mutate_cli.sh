@@ -30,7 +30,8 @@ for ((i = 0; i < runs; i++)); do
     3) awk -v n="$line" '{ print } NR==n { print }' "$src" ;;
     4) awk -v n="$line" -v v="$value" 'NR==n { print v "=" v; next } { print }' "$src" ;;
   esac > "$work/cases/$name"
-  if grep -q '^\[wheel\]' "$work/cases/$name"; then cmd=geometry
+  if grep -q '^\[study\]' "$work/cases/$name"; then cmd=study
+  elif grep -q '^\[wheel\]' "$work/cases/$name"; then cmd=geometry
   elif grep -q '^\[hunting\]' "$work/cases/$name"; then cmd=hunting
   elif grep -q '^\[forced\]' "$work/cases/$name"; then cmd=forced
   elif grep -q '^\[random\]' "$work/cases/$name"; then cmd=random

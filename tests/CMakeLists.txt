@@ -19,3 +19,10 @@ if(DFCONT_PYTHON)
   set_tests_properties(Python.Module PROPERTIES TIMEOUT 900
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;DFCONT_CLI=$<TARGET_FILE:dfcont_cli>;DFCONT_SOURCE=${PROJECT_SOURCE_DIR}")
 endif()
+
+# Studies over MPI ranks (-DDFCONT_MPI=ON): 2 ranks give the threaded run's table.
+if(DFCONT_MPI)
+  add_test(NAME Study.MpiEqualsThreads
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study_mpi.sh $<TARGET_FILE:dfcont_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data/study/study_small.ini)
+  set_tests_properties(Study.MpiEqualsThreads PROPERTIES TIMEOUT 300)
+endif()

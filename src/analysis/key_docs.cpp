@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "dfcont/analysis/case.hpp"
+#include "dfcont/analysis/study.hpp"
 #include "dfcont/elements/catalog.hpp"
 #include "dfcont/geometry/track_case.hpp"
 #include "dfcont/io/text.hpp"
@@ -128,6 +129,7 @@ const std::map<std::string, Doc>& docs() {
       {"wheelset.geometry", {"-", "wheel/rail geometry table (instead of lambda, a1, Delta1)"}},
       {"wheelset.interp", {"-", "interpolation of the geometry table"}},
       {"wheelset.geometry_unit", {"-", "length unit of the table when 'geometry' names a geometry case (.ini)"}},
+      {"wheelset.geometry_set", {"-", "overrides of that geometry case, KEY=VALUE separated by ';'"}},
       // Geometry cases (dfcont geometry).
       {"wheel.profile", {"-", "s1002 (analytic sections) or a CSV point table (y, z)"}},
       {"wheel.profile_right", {"-", "the right wheel's profile when it differs"}},
@@ -152,6 +154,17 @@ const std::map<std::string, Doc>& docs() {
       {"table.unit", {"-", "length unit of the written tables (mm, m, in, ft)"}},
       {"table.amplitudes", {"mm", "amplitudes of the equivalent conicity (default 1 to 7.5 mm)"}},
       {"table.two_point_tol", {"mm", "a second gap minimum this close is a second contact"}},
+      // Study files (dfcont study).
+      {"study.base", {"-", "the base case every point starts from"}},
+      {"study.analysis", {"-", "hunting | forced | random | shoot"}},
+      {"study.combine", {"-", "product (every combination) | zip (the lists side by side)"}},
+      {"study.threads", {"-", "threads (0: every core)"}},
+      {"study.lookup", {"-", "CSV of per-point values, rows keyed by the grid names it has"}},
+      {"study.lookup_text", {"-", "text columns of the lookup besides the keys"}},
+      {"plot.curves", {"-", "grid names drawn as families: one curve per value, one figure per other combination"}},
+      {"grid.*", {"-", "a grid name and its values"}},
+      {"derived.*", {"-", "a per-point value: expression of the numeric names before it (muParser)"}},
+      {"set.*", {"-", "a base-case key each point sets: template with {name} for the point's values"}},
   };
   return d;
 }
@@ -174,14 +187,18 @@ std::optional<Doc> find_doc(const std::string& key, const std::map<std::string, 
   return std::nullopt;
 }
 
-// A geometry case ([wheel], [rail], [track], [table]; no model).
-std::vector<KeyInfo> geometry_key_docs(io::CaseConfig& cfg) {
-  geometry::read_track_case(cfg);
+// A geometry case ([wheel], [rail], [track], [table]; no model) or a study file, read by its
+// reader; the study's own names ([grid], [derived], [set]) by their section's doc.
+std::vector<KeyInfo> other_key_docs(io::CaseConfig& cfg, bool study) {
+  if (study) read_study(cfg);
+  else geometry::read_track_case(cfg);
   cfg.finish();
   std::vector<KeyInfo> out;
   for (const auto& u : cfg.uses()) {
     KeyInfo k{u.key, u.value, "", "", u.is_default};
-    if (const auto d = find_doc(u.key, {})) k.unit = d->unit, k.meaning = d->meaning;
+    auto d = find_doc(u.key, {});
+    if (!d) d = find_doc(u.key.substr(0, u.key.find('.')) + ".*", {});
+    if (d) k.unit = d->unit, k.meaning = d->meaning;
     out.push_back(k);
   }
   return out;
@@ -195,7 +212,8 @@ std::vector<KeyInfo> case_key_docs(const std::string& path, const std::vector<st
     const auto v = cfg.sections(name);
     return std::find(v.begin(), v.end(), name) != v.end();
   };
-  if (!has("model") && has("wheel")) return geometry_key_docs(cfg);
+  if (!has("model") && has("study")) return other_key_docs(cfg, true);
+  if (!has("model") && has("wheel")) return other_key_docs(cfg, false);
   const Case c = read_case(cfg);
   const std::vector<io::CaseConfig::KeyUse> uses = cfg.uses();
   const model::Model& m = c.model;

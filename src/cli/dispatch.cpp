@@ -36,6 +36,7 @@ const std::vector<Command>& commands() {
       {"plot", "several result directories on one figure (loci, responses, PSDs), a colour each", run_plot},
       {"conicity", "equivalent conicity after EN 15302 from a rolling-radius-difference table", run_conicity},
       {"geometry", "wheel/rail contact geometry from profiles: dr, contact angles, roll, conicity, DFs", run_geometry},
+      {"study", "one analysis over a grid of parameter values, in parallel: result table and families of curves", run_study},
   };
   return list;
 }

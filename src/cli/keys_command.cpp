@@ -23,7 +23,8 @@ int run_keys(const std::vector<std::string>& args) {
   if (case_path.empty()) throw Error("no CASE file given (see dfcont keys --help)");
   std::string section;
   for (const auto& k : analysis::case_key_docs(case_path, sets)) {
-    const auto dot = k.key.rfind('.');
+    // A study's [set] keys are base-case keys with dots of their own ("set.wheelset.W").
+    const auto dot = k.key.rfind("set.", 0) == 0 ? k.key.find('.') : k.key.rfind('.');
     const std::string s = dot == std::string::npos ? "" : k.key.substr(0, dot);
     if (s != section) std::cout << (section.empty() ? "" : "\n") << "[" << s << "]\n", section = s;
     std::string note = k.is_default ? "default" : "";

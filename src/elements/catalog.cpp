@@ -8,6 +8,7 @@
 #include "dfcont/error.hpp"
 #include "dfcont/geometry/track_case.hpp"
 #include "dfcont/io/table.hpp"
+#include "dfcont/io/text.hpp"
 
 namespace dfcont::elements {
 
@@ -65,9 +66,15 @@ ElementPtr make_wheelrail(const std::string& name, const Params& p) {
   const std::string file = resolve_data_path(p.text("file"));
   const bool from_case = file.size() > 4 && file.compare(file.size() - 4, 4, ".ini") == 0;
   if (!from_case && !p.text("unit").empty()) p.fail("unit", "applies to a geometry case (.ini) only");
+  if (!from_case && !p.text("set").empty()) p.fail("set", "applies to a geometry case (.ini) only");
+  std::vector<std::string> sets;
+  for (std::size_t a = 0, b; a < p.text("set").size(); a = b + 1) {
+    b = std::min(p.text("set").find(';', a), p.text("set").size());
+    if (const std::string o = io::trim(p.text("set").substr(a, b - a)); !o.empty()) sets.push_back(o);
+  }
   io::Table t;
   try {
-    t = from_case ? geometry::contact_table_for(file, p.text("unit")) : read_file_param(p);
+    t = from_case ? geometry::contact_table_for(file, p.text("unit"), sets) : read_file_param(p);
   } catch (const Error& e) {
     if (!from_case) throw;
     throw Error(p.owner() + ": parameter 'file' = '" + p.text("file") + "': " + e.what());
@@ -171,6 +178,7 @@ std::vector<ElementInfo> build_catalog() {
                  "whose profiles give the table",
                  D::text},
                 {"unit", "", "length unit of a geometry case's table (mm, m, in, ft; default the case's own)", D::text},
+                {"set", "", "overrides of a geometry case, KEY=VALUE separated by ';' (track.gauge=1422.4)", D::text},
                 {"quantity", "conicity",
                  "conicity (dr/2) | roll_coefficient (dr/2a) | contact_angle (a ddelta/2) | roll (a phi) | "
                  "gravitational (W (phi + ddelta/2))",

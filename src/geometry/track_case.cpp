@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <future>
 #include <mutex>
 #include <sstream>
 
@@ -98,21 +99,39 @@ io::Table contact_table(const std::vector<ContactState>& states, const std::stri
   return t;
 }
 
-const io::Table& contact_table_for(const std::string& path, const std::string& unit) {
+const io::Table& contact_table_for(const std::string& path, const std::string& unit,
+                                   const std::vector<std::string>& overrides) {
   static std::mutex m;
-  static std::map<std::string, io::Table> cache;
+  static std::map<std::string, std::shared_future<io::Table>> cache;
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open geometry case");
   std::stringstream text;
   text << in.rdbuf();
-  const std::string key = path + "\n" + unit + "\n" + text.str();
-  std::lock_guard<std::mutex> lock(m);
-  if (auto it = cache.find(key); it != cache.end()) return it->second;
-  io::CaseConfig cfg(path, {});
-  const TrackCase c = read_track_case(cfg);
-  cfg.finish();
-  const ContactGeometry g(c.setup);
-  return cache.emplace(key, contact_table(g.table(c.y), unit.empty() ? c.unit : unit, path)).first->second;
+  std::string key = path + "\n" + unit + "\n" + text.str();
+  for (const auto& o : overrides) key += "\n" + o;
+  std::promise<io::Table> made;
+  std::shared_future<io::Table> table;
+  bool mine = false;
+  {
+    std::lock_guard<std::mutex> lock(m);
+    auto it = cache.find(key);
+    if (it == cache.end()) it = cache.emplace(key, made.get_future().share()).first, mine = true;
+    table = it->second;
+  }
+  if (!mine) return table.get();  // made by another call (waits while it is being made)
+  try {
+    io::CaseConfig cfg(path, overrides);
+    const TrackCase c = read_track_case(cfg);
+    cfg.finish();
+    const ContactGeometry g(c.setup);
+    made.set_value(contact_table(g.table(c.y), unit.empty() ? c.unit : unit, path));
+  } catch (...) {
+    made.set_exception(std::current_exception());
+    std::lock_guard<std::mutex> lock(m);
+    cache.erase(key);  // a later call tries again (and reports the error itself)
+    throw;
+  }
+  return table.get();
 }
 
 }  // namespace dfcont::geometry

@@ -217,6 +217,17 @@ std::map<std::string, std::string> CaseConfig::take_section(const std::string& s
   return out;
 }
 
+std::vector<std::pair<std::string, std::string>> CaseConfig::take_section_in_order(const std::string& section) {
+  std::vector<std::pair<std::string, std::string>> out;
+  const std::string prefix = section + ".";
+  for (const auto& k : order_)
+    if (k.rfind(prefix, 0) == 0) {
+      taken_.insert(k);
+      out.emplace_back(k.substr(prefix.size()), values_.at(k));
+    }
+  return out;
+}
+
 void CaseConfig::require(bool ok, const std::string& key, double value, const std::string& what) const {
   if (!ok) throw Error(where() + ": key '" + key + "' = " + fmt(value) + " " + what);
 }

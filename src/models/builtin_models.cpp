@@ -134,10 +134,11 @@ Model wheelset_deadband(const core::ParameterSet& p) {
 
 // Seed 4-7/4-8: conicity lambda(A) and gravitational stiffness K_g(A) from a geometry table.
 Model wheelset_geometry(const core::ParameterSet& p, const std::string& file, const std::string& interp,
-                        const std::string& unit) {
+                        const std::string& unit, const std::string& sets) {
   Model m = wheelset_base("wheelset_geometry", p);
   const std::map<std::string, std::string> common = {{"file", file},
                                                      {"unit", unit},
+                                                     {"set", sets},
                                                      {"a", num_text(p.get("a"))},
                                                      {"W", num_text(p.get("W"))},
                                                      {"interp", interp},
@@ -185,7 +186,10 @@ Source builtin_source(io::CaseConfig& cfg, const std::string& type) {
       const std::string file = elements::resolve_data_path(cfg.text("wheelset.geometry"), cfg.dir());
       const std::string interp = cfg.text("wheelset.interp", "linear");
       const std::string unit = cfg.text("wheelset.geometry_unit", "");  // of a geometry case's table
-      s.build = [file, interp, unit](const core::ParameterSet& p) { return wheelset_geometry(p, file, interp, unit); };
+      const std::string sets = cfg.text("wheelset.geometry_set", "");   // and its overrides
+      s.build = [file, interp, unit, sets](const core::ParameterSet& p) {
+        return wheelset_geometry(p, file, interp, unit, sets);
+      };
     }
   } else if (type == "rayleigh") {
     read_specs(s.params, cfg, "rayleigh", rayleigh_specs());

@@ -27,8 +27,10 @@ double per_mm(const std::string& unit, const std::string& what);
 // The seed's geometry table (y, dr = r_left - r_right, ddelta = delta_left - delta_right, phi)
 // in `unit`, plus the contact columns, for one contact state per y.
 io::Table contact_table(const std::vector<ContactState>& states, const std::string& unit, const std::string& source);
-// The geometry case at `path` tabulated in `unit` ("" = the case's own), computed once per
-// process for each (file contents, unit, overrides).
-const io::Table& contact_table_for(const std::string& path, const std::string& unit);
+// The geometry case at `path` with `overrides` ("track.gauge=1422.4"), tabulated in `unit`
+// ("" = the case's own); computed once per process for each (file contents, unit, overrides),
+// different ones in parallel.
+const io::Table& contact_table_for(const std::string& path, const std::string& unit,
+                                   const std::vector<std::string>& overrides = {});
 
 }  // namespace dfcont::geometry

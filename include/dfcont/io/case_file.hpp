@@ -39,6 +39,8 @@ class CaseConfig {
   std::vector<std::string> sections(const std::string& prefix) const;
   // Takes every key of a section: key -> value.
   std::map<std::string, std::string> take_section(const std::string& section);
+  // The same in file order, the keys whole after "section." (a study's [set] wheelset.W).
+  std::vector<std::pair<std::string, std::string>> take_section_in_order(const std::string& section);
   // A relation a value must satisfy: throws "<file>: key 'KEY' = VALUE WHAT" when !ok.
   void require(bool ok, const std::string& key, double value, const std::string& what) const;
   // Throws if any key of the file or any override was not taken.
