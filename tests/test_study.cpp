@@ -71,8 +71,9 @@ TEST(Study, RunsEveryPointRecordsFailuresAndReusesCompletePoints) {
   EXPECT_FALSE(fs::exists(out / "s" / "plots" / "by_F0y__p_max=10.svg"));  // every point of it failed
   EXPECT_EQ(expect_outputs_match_schemas(out / "s"), 1);
   EXPECT_GE(expect_outputs_match_schemas(out / "s" / "points" / "000"), 1);
-  // Rerun: the complete points are reused, with the same results; the failed ones run again.
-  EXPECT_EQ(cli("study " + kSmall + " --threads 2 --quiet --out " + (out / "s").string(), &err), 0) << err;
+  // Rerun (on one thread this time): the complete points are reused, with the same results; the
+  // failed ones run again.
+  EXPECT_EQ(cli("study " + kSmall + " --threads 1 --quiet --out " + (out / "s").string(), &err), 0) << err;
   const auto again = read_json(out / "s" / "study.json");
   EXPECT_EQ(again["counts"]["reused"], 2);
   EXPECT_EQ(again["points"][2]["results"], j["points"][2]["results"]);

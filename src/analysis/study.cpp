@@ -269,10 +269,12 @@ std::string point_dir(int id) {
   return b;
 }
 
-std::string point_command(const StudyRunOptions& o, const Study& s, const StudyPoint& p) {
-  std::string c = o.command_line + " [point " + std::to_string(p.id) + ": " + s.analysis + " " + s.base;
+// What a point computes, and nothing of how the study was started (threads, --quiet): its
+// directory's stamp, so that a rerun started otherwise still reuses it.
+std::string point_stamp(const Study& s, const StudyPoint& p) {
+  std::string c = "dfcont study point " + std::to_string(p.id) + ": " + s.analysis + " " + s.base;
   for (const auto& x : p.sets) c += " --set " + x;
-  return c + "]";
+  return c;
 }
 
 std::string read_file(const fs::path& p) {
@@ -301,7 +303,7 @@ PointOutcome run_point(const Study& s, const StudyPoint& p, const std::string& o
   res.id = p.id;
   res.dir = point_dir(p.id);
   const fs::path dir = fs::path(out) / res.dir;
-  const std::string command = point_command(o, s, p);
+  const std::string command = point_stamp(s, p);
   const auto t0 = std::chrono::steady_clock::now();
   try {
     if (complete(dir, command)) {
@@ -316,8 +318,9 @@ PointOutcome run_point(const Study& s, const StudyPoint& p, const std::string& o
     std::vector<std::string> files;
     const core::BranchRecord r = point_record(s.analysis, s.base, p.sets, &files);
     io::claim_output_dir(dir.string(), command);
+    const std::string line = o.command_line + " (point " + std::to_string(p.id) + ")";
     io::write_record(r, dir.string(),
-                     io::Json::object().set("provenance", io::provenance({command, s.base, std::nullopt, p.sets}, files)));
+                     io::Json::object().set("provenance", io::provenance({line, s.base, std::nullopt, p.sets}, files)));
     res.status = r.points().empty() ? "empty" : "ok";  // empty: the analysis found nothing (no limit cycle)
     res.reason = stop_reasons(r);
     res.results = r.results;

@@ -79,7 +79,7 @@ int run_study(const std::vector<std::string>& args) {
   po::options_description opts("dfcont study STUDY.ini [options]");
   int threads = 0;
   opts.add_options()("threads", po::value(&threads)->default_value(0), "threads (0: the study's study.threads, else every core)");
-  const auto a = parse_case_args(
+  auto a = parse_case_args(
       "study", args, opts,
       "Runs the study's analysis (hunting, forced, random, shoot) at every grid point, in parallel;\n"
       "each point writes DIR/points/NNN/ (as the analysis command would), reused when complete on a\n"
@@ -88,6 +88,9 @@ int run_study(const std::vector<std::string>& args) {
       "Example: dfcont study cases/study_chapter5.ini\n");
   if (!a) return 0;
   if (threads < 0 || threads > 256) throw Error("--threads " + std::to_string(threads) + " must be in 0..256");
+  // How many threads is not what the results are: a rerun on other threads takes the directory.
+  for (const std::string flag : {" --threads " + std::to_string(threads), " --threads=" + std::to_string(threads)})
+    if (const auto at = a->command_line.find(flag); at != std::string::npos) a->command_line.erase(at, flag.size());
   io::CaseConfig cfg(a->case_path, a->sets);
   const analysis::Study s = analysis::read_study(cfg);
   cfg.finish();

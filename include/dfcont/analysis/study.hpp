@@ -61,7 +61,7 @@ struct StudyRunOptions {
   int threads = 0;                           // 0: the study's, then every core
   std::function<bool(int id)> mine;          // which points this process runs (MPI ranks); all when empty
   bool quiet = false;
-  std::string command_line;                  // stamps the points' directories
+  std::string command_line;                  // the study's, for the points' provenance
 };
 // Runs (or reuses) the points this process owns into OUT/points/NNN; returns their outcomes.
 std::vector<PointOutcome> run_study_points(const Study& s, const std::vector<StudyPoint>& points, const std::string& out,
