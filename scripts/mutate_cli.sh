@@ -30,14 +30,16 @@ for ((i = 0; i < runs; i++)); do
     3) awk -v n="$line" '{ print } NR==n { print }' "$src" ;;
     4) awk -v n="$line" -v v="$value" 'NR==n { print v "=" v; next } { print }' "$src" ;;
   esac > "$work/cases/$name"
-  if grep -q '^\[study\]' "$work/cases/$name"; then cmd=study
+  if grep -q '^\[study\]' "$work/cases/$name"; then cmd=study  # three of its points (below)
   elif grep -q '^\[wheel\]' "$work/cases/$name"; then cmd=geometry
   elif grep -q '^\[hunting\]' "$work/cases/$name"; then cmd=hunting
   elif grep -q '^\[forced\]' "$work/cases/$name"; then cmd=forced
   elif grep -q '^\[random\]' "$work/cases/$name"; then cmd=random
   else cmd=hunting; fi
   rm -rf "$work/out"  # a fresh directory: dfcont refuses one another command line wrote
-  timeout 60 "$bin" "$cmd" "$work/cases/$name" --quiet --out "$work/out" > /dev/null 2> "$work/err"
+  extra=()
+  [ "$cmd" = study ] && extra=(--set grid.profile=new --set grid.gauge=56.5)
+  timeout 60 "$bin" "$cmd" "$work/cases/$name" "${extra[@]}" --quiet --out "$work/out" > /dev/null 2> "$work/err"
   rc=$?
   rcs[$rc]=$(( ${rcs[$rc]:-0} + 1 ))
   if [ $rc -ge 124 ]; then
