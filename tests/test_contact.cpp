@@ -41,7 +41,7 @@ geometry::ContactGeometry en_case(const std::string& name, bool roll = false) {
 TEST(Contact, EN15302ConicityFromTheProfiles) {
   // Profiles -> contact -> Δr -> conicity, against the standard's Δr tables and its reference
   // conicities with their band (ref ± min(0.05, 0.5 ref)): 459 of 466 amplitudes inside; wheel
-  // I's flat worn tread (E4, E8) jumps between contact points and leaves six outside.
+  // I's flat worn tread (E4, E8) jumps between contact points and leaves six outside, E2 one.
   const auto ref_dr = en15302_by_case("en15302_delta_r.csv");
   const auto ref_c = en15302_by_case("en15302_reference_conicity.csv");
   int in_band = 0, compared = 0;
