@@ -70,7 +70,7 @@ TrackCase read_track_case(io::CaseConfig& cfg) {
   const int n = cfg.integer("table.points", 201);
   cfg.require(hi > lo, "table.y_max", hi, "must exceed table.y_min");
   cfg.require(n >= 3 && n <= 100000, "table.points", n, "must be in [3, 100000]");
-  for (int i = 0; i < n; ++i) c.y.push_back(lo + (hi - lo) * i / (n - 1));
+  for (int i = 0; i < n; ++i) c.y.push_back((lo * (n - 1 - i) + hi * i) / (n - 1));  // 6.3, not 6.300000000000001
   c.amplitudes = cfg.list("table.amplitudes", std::vector<double>{});
   if (c.amplitudes.empty())
     for (int i = 0; i <= 65; ++i) c.amplitudes.push_back(1.0 + 0.1 * i);  // EN 15302: 1 to 7.5 mm
