@@ -336,24 +336,24 @@ PointOutcome run_point(const Study& s, const StudyPoint& p, const std::string& o
 
 std::vector<PointOutcome> run_study_points(const Study& s, const std::vector<StudyPoint>& points, const std::string& out,
                                            const StudyRunOptions& o) {
-  std::vector<std::size_t> todo;
+  std::vector<std::size_t> owned;
   for (std::size_t i = 0; i < points.size(); ++i)
-    if (!o.mine || o.mine(points[i].id)) todo.push_back(i);
+    if (!o.mine || o.mine(points[i].id)) owned.push_back(i);
   int threads = o.threads > 0 ? o.threads : s.threads > 0 ? s.threads : static_cast<int>(std::thread::hardware_concurrency());
-  threads = std::max(1, std::min<int>(threads, static_cast<int>(todo.size())));
-  std::vector<PointOutcome> res(todo.size());
+  threads = std::max(1, std::min<int>(threads, static_cast<int>(owned.size())));
+  std::vector<PointOutcome> res(owned.size());
   std::atomic<std::size_t> next{0};
   std::mutex progress;
   std::size_t done = 0;
   auto work = [&] {
-    for (std::size_t k; (k = next++) < todo.size();) {
-      const StudyPoint& p = points[todo[k]];
+    for (std::size_t k; (k = next++) < owned.size();) {
+      const StudyPoint& p = points[owned[k]];
       res[k] = run_point(s, p, out, o);
       if (o.quiet) continue;
       std::lock_guard<std::mutex> lock(progress);
       char t[32];
       std::snprintf(t, sizeof t, "%.2f s", res[k].seconds);
-      std::cerr << "study: [" << ++done << "/" << todo.size() << "] point " << p.id << " " << res[k].status << " (" << t
+      std::cerr << "study: [" << ++done << "/" << owned.size() << "] point " << p.id << " " << res[k].status << " (" << t
                 << "): " << p.label << (res[k].status == "failed" ? ": " + res[k].reason : "") << "\n";
     }
   };
