@@ -278,6 +278,7 @@ PYBIND11_MODULE(_dfcont, m) {
         if (p.cs().hunting) s.push_back("hunting");
         if (p.cs().forced) s.push_back("forced");
         if (p.cs().random) s.push_back("random");
+        if (p.cs().design) s.push_back("optimize");
         return s;
       }, "the analysis sections the case has")
       .def("keys", [](const PyCase& p) {
@@ -325,6 +326,39 @@ PYBIND11_MODULE(_dfcont, m) {
         return p.record(std::move(r), "critical_speed_curve(" + name + ")", p.cs().model);
       }, "name"_a, "lo"_a, "hi"_a, "progress"_a = py::none(),
          "the nonlinear critical speed continued in parameter `name` over [lo, hi] (dfcont hunting --two-parameter)")
+      .def("optimize", [](const PyCase& p, const py::object& vary, const py::object& constraints, const py::object& goal,
+                          const py::object& tol, const py::object& progress) {
+        require(p.cs(), p, "hunting");
+        analysis::DesignOptions d = p.cs().design.value_or(analysis::DesignOptions{});
+        if (py::isinstance<py::dict>(vary)) {
+          d.vary.clear();
+          for (const auto& [k, v] : vary.cast<py::dict>()) {
+            const auto lh = v.cast<std::vector<double>>();
+            if (lh.size() != 2) throw Error("vary['" + k.cast<std::string>() + "'] must be (lo, hi)");
+            d.vary.push_back(analysis::parse_vary(k.cast<std::string>() + "=[" + fmt(lh[0]) + "," + fmt(lh[1]) + "]", "vary"));
+          }
+        } else if (!vary.is_none()) {
+          std::string all;
+          for (const auto& v : vary.cast<std::vector<std::string>>()) all += (all.empty() ? "" : ",") + v;
+          d.vary = analysis::parse_vary_list(all, "vary");
+        }
+        if (!constraints.is_none()) {
+          d.constraints.clear();
+          for (const auto& c : constraints.cast<std::vector<std::string>>()) d.constraints.push_back(analysis::parse_constraint(c, "constraints"));
+        }
+        if (!goal.is_none()) {
+          const std::string g = goal.cast<std::string>();
+          if (g != "maximize" && g != "minimize") throw Error("goal '" + g + "' must be maximize or minimize");
+          d.maximize = g == "maximize";
+        }
+        if (!tol.is_none()) d.tol = tol.cast<double>();
+        d.quiet = quiet_for(progress);
+        auto r = run(progress, [&] { return analysis::optimize_design(p.cs().model, *p.cs().hunting, d); });
+        return p.record(std::move(r), "optimize()", p.cs().model);
+      }, "vary"_a = py::none(), "constraints"_a = py::none(), "goal"_a = py::none(), "tol"_a = py::none(),
+         "progress"_a = py::none(),
+         "the best nonlinear critical speed over model parameters (dfcont optimize): vary {name: (lo, hi)} or "
+         "['NAME=[LO,HI]', ...], constraints ['EXPR <= V', ...]; None keeps the case's [optimize]")
       .def("forced", [](const PyCase& p, const py::object& sweep, const py::object& harmonics, const py::object& samples,
                         const py::object& progress) {
         std::vector<std::string> extra = harmonic_sets("forced", harmonics, samples);

@@ -119,6 +119,7 @@ TEST(Schemas, EveryKindOfOutputMatchesItsSchema) {
       {"ipopt", "hunting " + cases() + "wheelset_deadband.ini --ipopt"},
       {"two_parameter", "hunting " + cases() + "wheelset_deadband.ini --two-parameter F0y --range 200,1000"},
       {"jumps", "forced " + cases() + "duffing_hardening.ini --two-parameter"},
+      {"optimize", "optimize " + cases() + "wheelset_deadband.ini --vary 'K_psi=[50000,300000]' --vary 'K_y=[5000,40000]' --constraint 'frequency_hz <= 3'"},
       {"sweep", "random " + cases() + "random_duffing.ini --sweep 0.5,2"},
   };
   for (const auto& [name, args] : runs) {

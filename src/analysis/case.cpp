@@ -53,10 +53,11 @@ void require_section(const Case& c, const std::string& path, const std::string& 
 }
 
 Case read_case(io::CaseConfig& cfg) {
-  Case c{models::build_model(cfg), std::nullopt, std::nullopt, std::nullopt, {}};
+  Case c{models::build_model(cfg), std::nullopt, std::nullopt, std::nullopt, std::nullopt, {}};
   if (has_section(cfg, "hunting")) c.hunting = HuntingOptions::read(cfg, "hunting", c.model);
   if (has_section(cfg, "forced")) c.forced = ForcedOptions::read(cfg, c.model);
   if (has_section(cfg, "random")) c.random = RandomOptions::read(cfg, c.model);
+  if (has_section(cfg, "optimize")) c.design = DesignOptions::read(cfg);
   c.sim = SimSettings::read(cfg);
   cfg.finish();
   return c;

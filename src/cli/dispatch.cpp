@@ -37,6 +37,7 @@ const std::vector<Command>& commands() {
       {"conicity", "equivalent conicity after EN 15302 from a rolling-radius-difference table", run_conicity},
       {"geometry", "wheel/rail contact geometry from profiles: dr, contact angles, roll, conicity, DFs", run_geometry},
       {"study", "one analysis over a grid of parameter values, in parallel: result table and families of curves", run_study},
+      {"optimize", "the best nonlinear critical speed over model parameters (Ipopt on the hunting fold surface)", run_optimize},
   };
   return list;
 }

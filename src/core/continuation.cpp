@@ -403,8 +403,17 @@ void Options::check() const {
   if (max_newton < 1) bad("max_newton", max_newton, "must be >= 1");
 }
 
+namespace {
+void require_curve(const Problem& p) {
+  if (p.equations() != p.dim() - 1)
+    throw Error("continuation: a problem of " + std::to_string(p.dim()) + " unknowns needs " +
+                std::to_string(p.dim() - 1) + " equations to define a curve; it has " + std::to_string(p.equations()));
+}
+}  // namespace
+
 Correction correct(const Problem& p, const VectorXd& x0, int fixed, const Options& o) {
   o.check();
+  require_curve(p);
   int evals = 0;
   const Scaled sp{p, p.scale(), &evals};
   VectorXd a = VectorXd::Zero(p.dim());
@@ -417,6 +426,7 @@ Correction correct(const Problem& p, const VectorXd& x0, int fixed, const Option
 
 Branch trace(const Problem& p, const VectorXd& x0, const VectorXd& direction, const Options& o, int fixed) {
   o.check();
+  require_curve(p);
   Tracer tr(p, o);
   return tr.run(x0, direction, fixed);
 }

@@ -96,6 +96,18 @@ def test_jump_curve_equals_the_cli(tmp_path):
     assert_same_record(dfcont.Case(case("duffing_hardening")).jump_curve(), out, "folds")
 
 
+def test_optimize_equals_the_cli(tmp_path):
+    out = tmp_path / "o"
+    args = ["--vary", "K_psi=[50000,300000]", "--constraint", "frequency_hz <= 3"]
+    cli(["optimize", case("wheelset_deadband")] + args + ["--out", str(out)], tmp_path)
+    c = dfcont.Case(case("wheelset_deadband"))
+    rec = c.optimize(vary={"K_psi": (50000, 300000)}, constraints=["frequency_hz <= 3"])
+    assert_same_record(rec, out, "iterations")
+    assert "optimize" in c.sections
+    # The 3 Hz limit is active at the optimum (a KKT point on the constraint).
+    assert rec.results["frequency_hz"] == pytest.approx(3.0, rel=1e-8)
+
+
 def test_random_equals_the_cli(tmp_path):
     out = tmp_path / "r"
     cli(["random", case("random_duffing"), "--out", str(out)], tmp_path)

@@ -1,11 +1,12 @@
 #pragma once
-// A case file read whole: the model, the analysis sections it has ([hunting], [forced]) and the
-// simulation settings ([simulate], all keys optional). Every key is checked: a key no reader
-// takes is an error naming the file.
+// A case file read whole: the model, the analysis sections it has ([hunting], [forced],
+// [random], [optimize]) and the simulation settings ([simulate], all keys optional). Every key
+// is checked: a key no reader takes is an error naming the file.
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "dfcont/analysis/design.hpp"
 #include "dfcont/analysis/forced.hpp"
 #include "dfcont/analysis/hunting.hpp"
 #include "dfcont/analysis/random.hpp"
@@ -36,6 +37,7 @@ struct Case {
   std::optional<HuntingOptions> hunting;
   std::optional<ForcedOptions> forced;
   std::optional<RandomOptions> random;
+  std::optional<DesignOptions> design;  // [optimize]
   SimSettings sim;
 };
 Case load_case(const std::string& path, const std::vector<std::string>& overrides = {});

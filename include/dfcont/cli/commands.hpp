@@ -63,6 +63,7 @@ int run_hunting(const std::vector<std::string>& args);
 int run_conicity(const std::vector<std::string>& args);
 int run_geometry(const std::vector<std::string>& args);
 int run_study(const std::vector<std::string>& args);
+int run_optimize(const std::vector<std::string>& args);
 int run_forced(const std::vector<std::string>& args);
 int run_simulate(const std::vector<std::string>& args);
 int run_random(const std::vector<std::string>& args);

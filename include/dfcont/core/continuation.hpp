@@ -25,9 +25,12 @@ struct Column {
 class Problem {
  public:
   virtual ~Problem() = default;
-  virtual int dim() const = 0;  // m, the number of unknowns (one more than equations)
+  virtual int dim() const = 0;  // m, the number of unknowns
+  // Number of equations: m - 1 for a curve (what the tracer follows); fewer for a manifold
+  // (a fold surface in several parameters, which only the optimiser walks).
+  virtual int equations() const { return dim() - 1; }
   virtual void residual(const VectorXd& x, VectorXd& F) const = 0;
-  // Analytic Jacobian (m-1 x m); return false to use finite differences.
+  // Analytic Jacobian (equations() x m); return false to use finite differences.
   virtual bool jacobian(const VectorXd& /*x*/, MatrixXd& /*J*/) const { return false; }
   // Typical magnitude of each unknown: the core works in x / scale.
   virtual VectorXd scale() const { return VectorXd::Ones(dim()); }
