@@ -242,3 +242,18 @@ TEST(Hunting, TwoParameterFoldCurveEqualsFoldsOfIndependentLoci) {
   EXPECT_TRUE(test::throws_with([&] { analysis::hunting_fold_curve(L.model, L.options, "Kpsi", 0, 1); }, {"Kpsi", "K_psi"}));
   EXPECT_TRUE(test::throws_with([&] { analysis::hunting_fold_curve(L.model, L.options, "F0y", 2000, 3000); }, {"range"}));
 }
+
+TEST(Hunting, StartsOnATracedBranchAreNotTracedAgain) {
+  // The chapter-5 wheelset's four start amplitudes (0.003..0.03 ft) lie on one locus: it is traced
+  // once, and its nonlinear critical speed is the one traced from the last start alone.
+  auto all = load("wheelset_chapter5.ini");
+  const auto r = analysis::trace_hunting(all.model, all.options);
+  ASSERT_EQ(r.branches.size(), 1u);
+  EXPECT_NE(r.branches[0].description.find("from A = 0.03 ft lies on it"), std::string::npos) << r.branches[0].description;
+  auto last = load("wheelset_chapter5.ini", {"A_start=0.03"});
+  const auto one = analysis::trace_hunting(last.model, last.options);
+  EXPECT_TRUE(test::near_rel(r.number("nonlinear_critical_speed"), one.number("nonlinear_critical_speed"), 1e-8));
+  // A start beyond the part of a branch traced so far (a 5-point budget) is traced.
+  auto cut = load("wheelset_chapter5.ini", {"A_start=0.003,0.03", "max_points=5"});
+  EXPECT_EQ(analysis::trace_hunting(cut.model, cut.options).branches.size(), 2u);
+}

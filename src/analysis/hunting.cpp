@@ -196,6 +196,34 @@ core::BranchRecord harmonic_hunting(const model::Model& m, const HuntingOptions&
   return r;
 }
 
+// The branch of r that passes through the start x0 (amplitude unknown iA): where a branch's
+// amplitude brackets x0's, Newton at that amplitude from the interpolated point lands where it
+// lands from x0 (1e-6, scaled). -1 when none does: x0 starts a branch of its own.
+int branch_through(const core::BranchRecord& r, const LimitCycle& lc, const VectorXd& x0, const core::Options& steps) {
+  const int iA = lc.iA();
+  const double A = x0(iA);
+  const VectorXd s = lc.scale();
+  core::Options no = steps;
+  no.max_newton = 8;
+  const core::Correction start = core::correct(lc, x0, iA, no);  // a start from the eigenvalue method is loose
+  if (!start.ok) return -1;
+  const VectorXd& x = start.x;
+  for (const auto& b : r.branches) {
+    const core::Row* prev = nullptr;
+    for (const core::Row& row : r.rows) {
+      if (row.branch != b.id || !row.label.empty() || row.x.size() != x.size()) continue;
+      if (prev && (prev->x(iA) - A) * (row.x(iA) - A) <= 0.0 && prev->x(iA) != row.x(iA)) {
+        const double t = (A - prev->x(iA)) / (row.x(iA) - prev->x(iA));
+        const VectorXd guess = (1.0 - t) * prev->x + t * row.x;
+        const core::Correction c = core::correct(lc, guess, iA, no);
+        if (c.ok && ((c.x - x).cwiseQuotient(s)).lpNorm<Eigen::Infinity>() < 1e-6) return b.id;
+      }
+      prev = &row;
+    }
+  }
+  return -1;
+}
+
 // One branch from a saved point (--start): corrected at its amplitude, traced both ways.
 void restart(core::BranchRecord& r, LimitCycle& lc, const core::Options& co, const HuntingOptions& o) {
   const HuntingOptions::Start& s = *o.start;
@@ -267,6 +295,12 @@ core::BranchRecord trace_hunting(const model::Model& m, const HuntingOptions& o)
       continue;
     }
     lc.set_reference(es.x);
+    // Several start amplitudes often lie on one locus: each is traced once.
+    if (const int k = at_p ? -1 : branch_through(r, lc, es.x, o.steps); k >= 0) {
+      r.branches[static_cast<std::size_t>(k)].description += "; " + from + " lies on it";
+      if (!o.quiet) std::cerr << "hunting: the start " << from << " lies on branch " << k << ": not traced again\n";
+      continue;
+    }
     VectorXd d = VectorXd::Zero(lc.dim());
     d(at_p ? lc.ip() : lc.iA()) = 1.0;
     const core::Branch b = core::trace_both_ways(lc, es.x, d, co, at_p ? lc.ip() : lc.iA());

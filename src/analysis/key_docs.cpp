@@ -34,7 +34,7 @@ const std::map<std::string, Doc>& docs() {
       {"hunting.p_max", {"{p}", "upper end of the continuation range"}},
       {"hunting.A_max", {"{ref}", "largest limit-cycle amplitude traced"}},
       {"hunting.A_min", {"{ref}", "smallest amplitude traced (0: until the branch ends)"}},
-      {"hunting.A_start", {"{ref}", "start amplitudes, one branch each (empty: just above the Hopf point)"}},
+      {"hunting.A_start", {"{ref}", "start amplitudes, one branch each unless on one traced already (empty: just above the Hopf point)"}},
       {"hunting.p_start", {"{p}", "> 0: start at this parameter value instead (A_start[0] is the guess)"}},
       {"hunting.ref_dof", {"-", "DOF (name or index) whose amplitude parameterises the locus"}},
       {"hunting.xi", {"-", "relative amplitude perturbation of the Table 4-1 stability test"}},

@@ -40,8 +40,9 @@ struct HuntingOptions {
 
 // A hunting locus as a branch record: columns PARAMETER, amplitude, frequency_hz, omega,
 // amp_/phase_deg_ per DOF; Table 4-1 spectrum per row; folds and stability changes as labelled
-// rows; one branch per start amplitude, traced both ways. Results: linear_critical_speed,
-// linear_frequency (Hz), nonlinear_critical_speed (lowest parameter of any limit cycle found).
+// rows; one branch per start amplitude (a start on a branch already traced adds none), traced
+// both ways. Results: linear_critical_speed, linear_frequency (Hz), nonlinear_critical_speed
+// (lowest parameter of any limit cycle found).
 // With `harmonics`: harmonic balance from each DF branch's start point, the DF locus drawn in grey;
 // columns gain bias_, h2_.. and peak_ per DOF; result df_critical_speed (the DF locus's lowest).
 core::BranchRecord trace_hunting(const model::Model& m, const HuntingOptions& o);
