@@ -113,6 +113,99 @@ TEST(Contact, AnalyticS1002AndUIC60MatchTheBenchmarkPointTables) {
 }
 
 namespace {
+
+// The lowest point of one yawed, rolled wheel over its rail by brute force: every profile vertex's
+// circle (those within `near` mm of wheel_y) sampled in angle, each point yawed, rolled and set
+// against the rail below it.
+struct Lowest {
+  double gap = 1e300, radius = 0.0, x = 0.0, rail_y = 0.0;
+};
+Lowest brute_force(const geometry::TrackSetup& s, bool left, double y, double yaw, double roll, double wheel_y, double near,
+                   double dtheta) {
+  const geometry::Profile& w = left ? s.wheel_left : s.wheel_right;
+  const geometry::Profile& rail = left ? s.rail_left : s.rail_right;
+  const double sign = left ? 1.0 : -1.0, r0 = left ? s.r0_left : s.r0_right;
+  const double Xw = 0.5 * s.flange_back + s.tape_offset, Xr = 0.5 * s.gauge - geometry::gauge_point(rail, s.gauge_height);
+  Lowest best;
+  for (std::size_t i = 0; i < w.y.size(); ++i) {
+    if (std::fabs(w.y[i] - wheel_y) > near) continue;
+    const double r = r0 - w.z[i], Yw = sign * (Xw + w.y[i]);
+    for (double th = -0.04; th <= 0.04; th += dtheta) {  // the contact lies within 0.03 rad of the bottom
+      const double xw = r * std::sin(th), Zw = -r * std::cos(th);
+      const double X = xw * std::cos(yaw) - Yw * std::sin(yaw), Y = xw * std::sin(yaw) + Yw * std::cos(yaw);
+      const double Yt = y + std::cos(roll) * Y - std::sin(roll) * Zw, Zt = std::sin(roll) * Y + std::cos(roll) * Zw;
+      const double ry = sign * Yt - Xr;  // in the rail's local frame
+      if (ry < rail.y.front() || ry > rail.y.back()) continue;
+      const double g = Zt - rail.z_at(ry);
+      if (g < best.gap) best = {g, r, X, ry};
+    }
+  }
+  return best;
+}
+
+geometry::TrackSetup s1002_uic60(double step) {
+  geometry::TrackSetup s;
+  s.wheel_left = s.wheel_right = geometry::s1002_wheel(step);
+  s.rail_left = s.rail_right = geometry::inclined(geometry::uic60_rail(step), 1.0 / 40.0);
+  return s;
+}
+
+}  // namespace
+
+TEST(Contact, YawedWheelsetMatchesABruteForceSearchOfTheWheelSurface) {
+  // S1002 on UIC60 1:40 (1435 / 1360 / 460), on the tread and on the flange. At dfcont's roll
+  // both wheels' lowest points, found by sampling the yawed circles through the profile's vertices
+  // in angle, sit equally high above their rails (both touch), and the touching circle and its
+  // place along the track are dfcont's. Profiles at h = 0.01 mm and circles within 3 mm of
+  // dfcont's contact; a coarse search over the whole wheel (0.1 mm) finds nothing lower elsewhere.
+  // Tolerances from the vertex spacing: a yawed circle projects near its bottom onto a parabola of
+  // curvature 1 / (r sin^2 yaw), so between vertex circles the sampled surface rises by up to
+  // h^2 / (8 r sin^2 yaw) (dfcont interpolates there); along the track the contact moves by its
+  // lateral offset on the circle over tan(yaw), so half a vertex spacing across is h / (2 tan yaw).
+  const auto fine = s1002_uic60(0.01), coarse = s1002_uic60(0.1);
+  const double h = 0.01;
+  for (const auto& [y, yaw] : std::vector<std::pair<double, double>>{{2.0, 0.005}, {6.5, 0.01}, {-4.0, -0.008}}) {
+    auto s = fine;
+    s.yaw = yaw;
+    const auto st = geometry::ContactGeometry(s).solve(y);
+    EXPECT_EQ(st.yaw, yaw);
+    const Lowest L = brute_force(s, true, y, yaw, st.roll, st.left.wheel_y, 3.0, 2e-5);
+    const Lowest R = brute_force(s, false, y, yaw, st.roll, st.right.wheel_y, 3.0, 2e-5);
+    const double sn = std::sin(yaw), scallop = h * h / (8.0 * 460.0 * sn * sn), along = h / (2.0 * std::fabs(std::tan(yaw)));
+    EXPECT_NEAR(L.gap, R.gap, scallop) << y;
+    EXPECT_NEAR(st.left.radius, L.radius, 0.01) << y;
+    EXPECT_NEAR(st.right.radius, R.radius, 0.01) << y;
+    EXPECT_NEAR(st.left.x, L.x, along) << y;
+    EXPECT_NEAR(st.right.x, R.x, along) << y;
+    EXPECT_NEAR(st.left.rail_y, L.rail_y, 0.01) << y;
+    EXPECT_NEAR(st.right.rail_y, R.rail_y, 0.01) << y;
+    auto c = coarse;
+    c.yaw = yaw;
+    const auto cs = geometry::ContactGeometry(c).solve(y);
+    const Lowest Lc = brute_force(c, true, y, yaw, cs.roll, 0.0, 1e9, 1e-4), Rc = brute_force(c, false, y, yaw, cs.roll, 0.0, 1e9, 1e-4);
+    EXPECT_NEAR(Lc.gap, Rc.gap, 2e-3) << y;
+    EXPECT_NEAR(cs.left.rail_y, Lc.rail_y, 0.1) << y;
+  }
+  // The flange contact leads by about r tan(gamma) tan(yaw) (Wickens; gamma the contact angle),
+  // less the wheel's own shift -Y tan(yaw) along the track.
+  auto s = fine;
+  s.yaw = 0.01;
+  const auto fl = geometry::ContactGeometry(s).solve(6.5);
+  const double lead = fl.left.x + (0.5 * s.flange_back + s.tape_offset + fl.left.wheel_y) * 0.01;
+  EXPECT_NEAR(lead, fl.left.radius * std::tan(fl.left.angle) * 0.01, 0.05 * lead);
+  // A vanishing yaw gives the unyawed contact; yaw_per_mm makes it proportional to y.
+  s = coarse;
+  s.yaw = 1e-9;
+  const auto tiny = geometry::ContactGeometry(s).solve(3.0);
+  s.yaw = 0.0;
+  const auto none = geometry::ContactGeometry(s).solve(3.0);
+  EXPECT_NEAR(tiny.dr(), none.dr(), 1e-6);
+  EXPECT_NEAR(tiny.roll, none.roll, 1e-9);
+  s.yaw_per_mm = 1e-3;
+  EXPECT_EQ(geometry::ContactGeometry(s).solve(4.0).yaw, 4e-3);
+}
+
+namespace {
 double result(const std::filesystem::path& summary, const std::string& name) {
   std::ifstream in(summary);
   return nlohmann::json::parse(in).at("results").at(name).at("value").get<double>();

@@ -88,7 +88,15 @@ TEST(Readme, FreightCarTable) {
   const double v = light.number("linear_critical_speed"), w = 2 * M_PI * light.number("linear_frequency");
   EXPECT_TRUE(quoted(format("| 144 ft/s | %.2f ft/s |", v)));
   EXPECT_TRUE(quoted(format("| about 12 rad/s | %.2f rad/s |", w)));
-  EXPECT_TRUE(quoted(format("a vertical line at %.2f ft/s |", light.number("nonlinear_critical_speed"))));
+  EXPECT_TRUE(quoted(format("a vertical line at %.2f ft/s |", v)));
+  // After flange contact: stable from the flange fold (the nonlinear critical speed) to the
+  // highest stability change, then the branch folds back at its upper fold.
+  const int kv = light.column("V");
+  double lost = 0.0, upper = 0.0;
+  for (const core::Row* r : light.rows_of(core::SpecialKind::stability_change)) lost = std::max(lost, r->values[kv]);
+  for (const core::Row* r : light.rows_of(core::SpecialKind::fold)) upper = std::max(upper, r->values[kv]);
+  EXPECT_TRUE(quoted(format("| 144 to 204 ft/s | %.2f to %.2f ft/s", light.number("nonlinear_critical_speed"), lost)));
+  EXPECT_TRUE(quoted(format("folds back at %.2f ft/s", upper)));
   const auto loaded = hunting("freight_car_loaded.ini");
   EXPECT_TRUE(quoted(format("| %.2f ft/s, %.2f Hz |", loaded.number("linear_critical_speed"), loaded.number("linear_frequency"))));
   EXPECT_TRUE(quoted(format("then a fold at %.2f ft/s", loaded.number("nonlinear_critical_speed"))));

@@ -30,7 +30,7 @@ core::BranchRecord table_record(const geometry::TrackCase& c, const std::vector<
                {"r_left", u},     {"r_right", u},      {"wheel_y_left", u},  {"wheel_y_right", u},
                {"rail_y_left", u}, {"rail_y_right", u}, {"delta_left", "rad"}, {"delta_right", "rad"},
                {"fy_per_W", ""},  {"points_left", ""}, {"points_right", ""}, {"jump_left", u},
-               {"jump_right", u}};
+               {"jump_right", u}, {"yaw", "rad"},      {"x_left", u},        {"x_right", u}};
   r.plot = {"Rolling-radius difference: " + c.description, "y", "dr", {}, false, false, "", "", {}};
   int jumps = 0, two_point = 0;
   double flange_y = std::nan(""), first_jump = std::nan("");
@@ -51,7 +51,7 @@ core::BranchRecord table_record(const geometry::TrackCase& c, const std::vector<
                   k * s.left.radius, k * s.right.radius, k * s.left.wheel_y,           k * s.right.wheel_y,
                   k * s.left.rail_y, k * s.right.rail_y, s.left.angle,                 s.right.angle,
                   fy,             double(s.left.points), double(s.right.points),      jumped ? k * jl : 0.0,
-                  jumped ? k * jr : 0.0};
+                  jumped ? k * jr : 0.0, s.yaw, k * s.left.x, k * s.right.x};
     row.residual = s.residual;
     r.rows.push_back(std::move(row));
   }

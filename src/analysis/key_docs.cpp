@@ -154,6 +154,8 @@ const std::map<std::string, Doc>& docs() {
       {"track.flange_back", {"mm", "distance between the wheels' back faces"}},
       {"track.tape_offset", {"mm", "back face to tape circle"}},
       {"track.roll", {"-", "true: the wheelset rolls until both wheels touch; false: kept level"}},
+      {"track.yaw", {"rad", "wheelset yaw angle (added to yaw_per_mm y)"}},
+      {"track.yaw_per_mm", {"rad/mm", "yaw proportional to the lateral shift y"}},
       {"table.y_min", {"mm", "first lateral displacement"}},
       {"table.y_max", {"mm", "last lateral displacement"}},
       {"table.points", {"-", "lateral displacements tabulated"}},

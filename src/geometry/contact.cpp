@@ -148,39 +148,78 @@ ContactGeometry::Gap ContactGeometry::gap(const Side& d, double y, double roll, 
   return out;
 }
 
+// Circle j of the wheel (radius r_j, at Yw_j along the axle) yawed by psi projects along the
+// track onto an ellipse of half width r_j |sin psi| about Yb_j = Yw_j cos psi; at Y its lowest
+// point is Z = -r_j sqrt(1 - u^2), u = (Y - Yb_j) / (r_j |sin psi|), and lies at
+// X = (Y - Yb_j) / tan(psi) - Yb_j tan(psi) along the track. The projection is sampled at every
+// circle's bottom Yb_i.
+ContactGeometry::Side ContactGeometry::yawed(const Side& d, double psi, Profile& storage) {
+  const Profile& w = *d.wheel;
+  const double c = std::cos(psi), t = std::tan(psi), sn = std::fabs(std::sin(psi));
+  const std::size_t n = w.y.size();
+  std::vector<double> Yb(n), r(n);
+  for (std::size_t i = 0; i < n; ++i) Yb[i] = c * d.sign * (d.Xw + w.y[i]), r[i] = d.r0 - w.z[i];
+  const double reach = *std::max_element(r.begin(), r.end()) * sn;
+  Side e = d;
+  storage = {std::vector<double>(n), std::vector<double>(n), w.source};
+  e.radius.resize(n), e.x.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    double Z = -r[i];
+    e.radius[i] = r[i], e.x[i] = -Yb[i] * t;  // the circle's own bottom
+    auto consider = [&](std::size_t j) {
+      const double dY = Yb[i] - Yb[j], u = dY / (r[j] * sn);
+      if (std::fabs(u) >= 1.0) return;
+      const double Zj = -r[j] * std::sqrt(1.0 - u * u);
+      if (Zj < Z) Z = Zj, e.radius[i] = r[j], e.x[i] = dY / t - Yb[j] * t;
+    };
+    for (std::size_t j = i; j-- > 0 && std::fabs(Yb[i] - Yb[j]) < reach;) consider(j);
+    for (std::size_t j = i + 1; j < n && std::fabs(Yb[i] - Yb[j]) < reach; ++j) consider(j);
+    storage.y[i] = d.sign * Yb[i] - d.Xw;
+    storage.z[i] = d.r0 + Z;
+  }
+  e.wheel = &storage;
+  return e;
+}
+
 ContactState ContactGeometry::solve(double y, double guess) const {
   ContactState st;
   st.y = y;
+  st.yaw = s_.yaw_at(y);
+  Profile wl_yawed, wr_yawed;
+  Sides yawed_sides;
+  if (st.yaw != 0.0) yawed_sides = {yawed(sides_[0], st.yaw, wl_yawed), yawed(sides_[1], st.yaw, wr_yawed)};
+  const Sides& sd = st.yaw == 0.0 ? sides_ : yawed_sides;
   Gap l, r;
   if (!s_.roll) {
-    l = gap(sides_[0], y, 0.0), r = gap(sides_[1], y, 0.0);
+    l = gap(sd[0], y, 0.0), r = gap(sd[1], y, 0.0);
   } else {
     // Newton on the stretches near each gap minimum (where a small roll can move the contact),
     // then one full evaluation to confirm; full evaluations only when that fails.
     st.roll = guess;
-    l = gap(sides_[0], y, guess), r = gap(sides_[1], y, guess);
+    l = gap(sd[0], y, guess), r = gap(sd[1], y, guess);
     const Window wl{l.near_lo - kWindow, l.near_hi + kWindow}, wr{r.near_lo - kWindow, r.near_hi + kWindow};
-    bool ok = newton_roll(y, st.roll, l, r, &wl, &wr);
+    bool ok = newton_roll(sd, y, st.roll, l, r, &wl, &wr);
     if (ok) {
-      l = gap(sides_[0], y, st.roll), r = gap(sides_[1], y, st.roll);
+      l = gap(sd[0], y, st.roll), r = gap(sd[1], y, st.roll);
       ok = std::fabs(l.g - r.g) <= kGapTol;
     }
-    if (!ok) st.roll = guess, ok = newton_roll(y, st.roll, l, r);
+    if (!ok) st.roll = guess, ok = newton_roll(sd, y, st.roll, l, r);
     if (!ok) {
-      st.roll = bracketed_roll(y, guess);
-      l = gap(sides_[0], y, st.roll), r = gap(sides_[1], y, st.roll);
+      st.roll = bracketed_roll(sd, y, guess);
+      l = gap(sd[0], y, st.roll), r = gap(sd[1], y, st.roll);
     }
   }
-  fill_sides(st, l, r);
+  fill_sides(sd, st, l, r);
   return st;
 }
 
 // Newton on gap_left - gap_right = 0 (it rises with the roll), kept inside the bracket its
 // signs give; false when it does not converge (a contact jump in the way).
-bool ContactGeometry::newton_roll(double y, double& roll, Gap& l, Gap& r, const Window* wl, const Window* wr) const {
+bool ContactGeometry::newton_roll(const Sides& sd, double y, double& roll, Gap& l, Gap& r, const Window* wl,
+                                  const Window* wr) const {
   double lo = -kMaxRoll, hi = kMaxRoll, prev = 0.0, f_prev = 0.0;
   for (int it = 0; it < 40; ++it) {
-    if (it > 0 || !wl) l = gap(sides_[0], y, roll, wl), r = gap(sides_[1], y, roll, wr);  // else: given
+    if (it > 0 || !wl) l = gap(sd[0], y, roll, wl), r = gap(sd[1], y, roll, wr);  // else: given
     const double f = l.g - r.g;
     if (std::fabs(f) <= kGapTol) return true;
     // The held-contact slope first, then secants (on a flange the contact slides under the roll).
@@ -198,8 +237,8 @@ bool ContactGeometry::newton_roll(double y, double& roll, Gap& l, Gap& r, const 
   return false;
 }
 
-double ContactGeometry::bracketed_roll(double y, double guess) const {
-  auto f = [&](double roll) { return gap(sides_[0], y, roll).g - gap(sides_[1], y, roll).g; };
+double ContactGeometry::bracketed_roll(const Sides& sd, double y, double guess) const {
+  auto f = [&](double roll) { return gap(sd[0], y, roll).g - gap(sd[1], y, roll).g; };
   double step = 1e-3, a = guess - step, b = guess + step, fa = f(a), fb = f(b);
   while (fa > 0.0 || fb < 0.0) {
     step *= 2.0;
@@ -214,19 +253,23 @@ double ContactGeometry::bracketed_roll(double y, double guess) const {
   return 0.5 * (r.first + r.second);
 }
 
-void ContactGeometry::fill_sides(ContactState& st, const Gap& gl, const Gap& gr) const {
+void ContactGeometry::fill_sides(const Sides& sd, ContactState& st, const Gap& gl, const Gap& gr) const {
   auto fill = [&](const Side& d, ContactSide& c) {
     const Gap& g = d.sign > 0 ? gl : gr;
     const Profile& w = *d.wheel;
     c.wheel_y = g.wheel_y;
     c.rail_y = d.sign * g.Y - d.Xr;
     c.radius = d.r0 - w.z_at(g.wheel_y);
+    if (!d.radius.empty()) {  // yawed: the radius of the circle that touches, and where
+      const Profile rad{w.y, d.radius, w.source}, xs{w.y, d.x, w.source};
+      c.radius = rad.z_at(g.wheel_y), c.x = xs.z_at(g.wheel_y);
+    }
     c.angle = std::atan(w.slope_at(g.wheel_y));
     c.track_angle = c.angle + d.sign * st.roll;
     c.points = g.points, c.second_wheel_y = g.second_wheel_y, c.second_gap = g.second_gap;
   };
-  fill(sides_[0], st.left);
-  fill(sides_[1], st.right);
+  fill(sd[0], st.left);
+  fill(sd[1], st.right);
   st.residual = s_.roll ? std::fabs(gl.g - gr.g) : 0.0;
 }
 

@@ -60,6 +60,10 @@ TrackCase read_track_case(io::CaseConfig& cfg) {
   s.flange_back = cfg.num("track.flange_back");
   s.tape_offset = cfg.num("track.tape_offset", 70.0);
   s.roll = cfg.flag("track.roll", true);
+  s.yaw = cfg.num("track.yaw", 0.0);
+  s.yaw_per_mm = cfg.num("track.yaw_per_mm", 0.0);
+  cfg.require(std::fabs(s.yaw) < 0.1, "track.yaw", s.yaw, "must be below 0.1 rad");
+  cfg.require(std::fabs(s.yaw_per_mm) < 0.01, "track.yaw_per_mm", s.yaw_per_mm, "must be below 0.01 rad/mm");
   cfg.require(s.gauge > 0.0, "track.gauge", s.gauge, "must be > 0 mm");
   cfg.require(s.gauge_height >= 0.0, "track.gauge_height", s.gauge_height, "must be >= 0 mm");
   cfg.require(s.flange_back > 0.0 && s.flange_back < s.gauge, "track.flange_back", s.flange_back,
@@ -79,7 +83,8 @@ TrackCase read_track_case(io::CaseConfig& cfg) {
   per_mm(c.unit, cfg.where() + ": key 'table.unit'");
   c.description = s.wheel_left.source + " wheels on " + s.rail_left.source + ", gauge " + fmt(s.gauge) +
                   " mm, flange back " + fmt(s.flange_back) + " mm, r0 " + fmt(s.r0_left) + " mm" +
-                  (s.roll ? "" : ", wheelset kept level");
+                  (s.roll ? "" : ", wheelset kept level") +
+                  (s.yaw != 0.0 || s.yaw_per_mm != 0.0 ? ", yaw " + fmt(s.yaw) + " + " + fmt(s.yaw_per_mm) + " y rad" : "");
   return c;
 }
 
