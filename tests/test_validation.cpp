@@ -111,8 +111,9 @@ TEST(Validation, ALinearVerticalLocusIsNotComparedWithTheEquilibrium) {
   // The freight car with viscous damping is linear below flange contact: its DF limit cycles
   // stand on a vertical line at the linear critical speed (seed Fig. 4-5), and exact orbits of
   // that neutral family have no isolated orbit to continue (they collapse onto the equilibrium
-  // or wander off the DF's speed, by rounding). No row may count as compared.
-  auto c = load("freight_car_light.ini");
+  // or wander off the DF's speed, by rounding). No row may count as compared. Steps down to 1e-6
+  // only: the locus stops where flange contact begins, so every DF point is on the vertical line.
+  auto c = load("freight_car_light.ini", {"hunting.hmin=1e-6"});
   const auto df = analysis::trace_hunting(c.model, *c.hunting);
   const auto v = analysis::validate_hunting(c.model, *c.hunting, df, c.sim, 4);
   ASSERT_FALSE(v.points.empty());
