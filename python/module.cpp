@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "dfcont/analysis/case.hpp"
+#include "dfcont/analysis/geometry.hpp"
 #include "dfcont/analysis/restart.hpp"
 #include "dfcont/analysis/simulate.hpp"
 #include "dfcont/analysis/validation.hpp"
@@ -241,6 +242,23 @@ PYBIND11_MODULE(_dfcont, m) {
                   "wrote is refused (dfcont.Error), one this call wrote is replaced")
       .def("__len__", [](const PyRecord& p) { return p.r.rows.size(); })
       .def("__repr__", [](const PyRecord& p) { return repr(p.r); });
+
+  m.def("geometry", [](const std::string& path, const py::object& set) {
+    const std::vector<std::string> sets = overrides_from(set);
+    io::CaseConfig cfg(path, sets);
+    const geometry::TrackCase c = geometry::read_track_case(cfg);
+    cfg.finish();
+    std::string stem = path.substr(path.find_last_of('/') + 1);
+    stem = stem.substr(0, stem.rfind(".ini"));
+    analysis::GeometryRecords g = run(py::none(), [&] { return analysis::geometry_records(c, stem); });
+    const io::Json prov = io::provenance({"python: dfcont.geometry(" + path + ")", path, std::nullopt, sets}, analysis::profile_files(c));
+    py::dict d;
+    d["geometry"] = PyRecord{std::move(g.table), prov};
+    d["conicity"] = PyRecord{std::move(g.conicity), prov};
+    d["describing_functions"] = PyRecord{std::move(g.dfs), prov};
+    return d;
+  }, "path"_a, "set"_a = py::none(),
+     "contact geometry of a geometry case (dfcont geometry): {'geometry', 'conicity', 'describing_functions'} Records");
 
   py::class_<PyCase>(m, "Case", "A case file read whole, every key checked (as the CLI reads it).")
       .def(py::init([](const std::string& path, const py::object& set) {

@@ -9,6 +9,6 @@
 Every analysis returns a Record whose columns, results, branches and special points have the
 names of the CLI's branch.csv and summary.json. Bad input raises dfcont.Error with the CLI's message.
 """
-from ._dfcont import Case, Record, Error, __version__, build_commit
+from ._dfcont import Case, Record, Error, __version__, build_commit, geometry
 
-__all__ = ["Case", "Record", "Error", "__version__", "build_commit"]
+__all__ = ["Case", "Record", "Error", "__version__", "build_commit", "geometry"]

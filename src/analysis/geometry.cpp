@@ -1,5 +1,6 @@
 #include "dfcont/analysis/geometry.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "dfcont/analysis/conicity.hpp"
@@ -128,6 +129,13 @@ GeometryRecords geometry_records(const geometry::TrackCase& c, const std::string
   out.conicity.plot.title = "Equivalent conicity (EN 15302): " + c.description;
   out.dfs = df_record(c, st, name);
   return out;
+}
+
+std::vector<std::string> profile_files(const geometry::TrackCase& c) {
+  std::vector<std::string> files;
+  for (const auto& p : {c.setup.wheel_left.source, c.setup.wheel_right.source, c.setup.rail_left.source})
+    if (p.find(".csv") != std::string::npos && std::find(files.begin(), files.end(), p) == files.end()) files.push_back(p);
+  return files;
 }
 
 }  // namespace dfcont::analysis

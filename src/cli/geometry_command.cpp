@@ -29,10 +29,7 @@ int run_geometry(const std::vector<std::string>& args) {
   claim_output(*a);
   if (!a->quiet) std::cerr << "geometry: " << c.y.size() << " lateral displacements, " << c.description << "\n";
   const analysis::GeometryRecords r = analysis::geometry_records(c, case_stem(a->case_path));
-  std::vector<std::string> files;
-  for (const auto& p : {c.setup.wheel_left.source, c.setup.wheel_right.source, c.setup.rail_left.source})
-    if (p.find(".csv") != std::string::npos && std::find(files.begin(), files.end(), p) == files.end()) files.push_back(p);
-  const io::Json prov = io::provenance({a->command_line, a->case_path, std::nullopt, a->sets}, files);
+  const io::Json prov = io::provenance({a->command_line, a->case_path, std::nullopt, a->sets}, analysis::profile_files(c));
   std::vector<std::pair<std::string, std::string>> set;
   for (const core::BranchRecord* rec : {&r.table, &r.conicity, &r.dfs}) {
     io::Json j = io::record_json(*rec);

@@ -108,6 +108,17 @@ def test_optimize_equals_the_cli(tmp_path):
     assert rec.results["frequency_hz"] == pytest.approx(3.0, rel=1e-8)
 
 
+def test_geometry_equals_the_cli(tmp_path):
+    out = tmp_path / "g"
+    cli(["geometry", case("geometry_s1002_uic60"), "--set", "track.yaw_per_mm=0.001", "--out", str(out)], tmp_path)
+    g = dfcont.geometry(case("geometry_s1002_uic60"), set={"track.yaw_per_mm": 0.001})
+    assert sorted(g) == ["conicity", "describing_functions", "geometry"]
+    assert_same_record(g["geometry"], out, "geometry")
+    # The yawed flange contact leads the axle (README: 11.4 mm at y = 6.3 mm).
+    row = list(g["geometry"].columns["y"]).index(6.3)
+    assert g["geometry"].columns["x_left"][row] == pytest.approx(11.39, abs=0.01)
+
+
 def test_random_equals_the_cli(tmp_path):
     out = tmp_path / "r"
     cli(["random", case("random_duffing"), "--out", str(out)], tmp_path)

@@ -16,5 +16,7 @@ struct GeometryRecords {
 };
 
 GeometryRecords geometry_records(const geometry::TrackCase& c, const std::string& name);
+// The point tables (CSV files) the case's profiles came from, each once (provenance).
+std::vector<std::string> profile_files(const geometry::TrackCase& c);
 
 }  // namespace dfcont::analysis
