@@ -202,3 +202,17 @@ TEST(Design, BadRequestsNameTheProblem) {
   d.vary.clear();
   EXPECT_TRUE(test::throws_with([&] { analysis::optimize_design(hc.model, hc.options, d); }, {"nothing to vary"}));
 }
+
+TEST(Design, CliBadConstraintLeavesNoOutputDirectory) {
+  // The constraint's names are known only once the fold problem exists: the error must still
+  // come before any output is written.
+  namespace fs = std::filesystem;
+  const fs::path out = fs::temp_directory_path() / ("dfcont_opt_bad_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  std::string err;
+  EXPECT_EQ(test::cli("optimize " + std::string(DFCONT_SOURCE_DIR) + "/cases/wheelset_deadband.ini --constraint 'freq <= 3' --out " +
+                          out.string(), &err),
+            2);
+  EXPECT_NE(err.find("freq <= 3"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(out));
+}

@@ -61,8 +61,10 @@ int run_optimize(const std::vector<std::string>& args) {
   const analysis::Case c = analysis::load_case(a->case_path, a->sets);
   analysis::require_section(c, a->case_path, "hunting");
   const analysis::DesignOptions d = design_options(c, *a, vary, cons);
-  claim_output(*a);
+  // Computed before the output directory is claimed: a bad parameter name or constraint (found
+  // only once the fold problem exists) leaves no directory behind, and the run takes a second.
   const core::BranchRecord r = analysis::optimize_design(c.model, *c.hunting, d);
+  claim_output(*a);
   io::write_record(r, a->out_dir, io::Json::object().set("provenance", provenance(*a, c.model)));
   const std::string status = r.result("status")->note;
   const auto* v = r.result("nonlinear_critical_speed");
