@@ -27,7 +27,7 @@ ContactGeometry::ContactGeometry(TrackSetup setup) : s_(std::move(setup)) {
   positive(s_.flange_back, "flange_back"), positive(s_.two_point_tol, "two_point_tol");
   const double Xw = 0.5 * s_.flange_back + s_.tape_offset;
   auto side = [&](const Profile& wheel, const Profile& rail, double r0, double sign) {
-    Side d{&wheel, r0, sign, Xw, 0.5 * s_.gauge - gauge_point(rail, s_.gauge_height), {}, {}};
+    Side d{&wheel, r0, sign, Xw, 0.5 * s_.gauge - gauge_point(rail, s_.gauge_height), {}, {}, {}, {}};
     for (std::size_t k = 0; k < rail.y.size(); ++k) {
       const std::size_t i = sign > 0 ? k : rail.y.size() - 1 - k;
       d.rail_Y.push_back(sign * (d.Xr + rail.y[i]));
