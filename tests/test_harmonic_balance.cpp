@@ -118,6 +118,68 @@ TEST(HarmonicBalance, CoulombCoefficientsAreExactAndSmooth) {
   }
 }
 
+// Midpoint quadrature of an element's law over one period of z = E Z (2^21 points): the
+// reference for coefficients integrated between located crossings.
+VectorXd quadrature(const elements::Element& e, const numerics::FourierBasis& b, const VectorXd& Z) {
+  const int M = 1 << 21;
+  VectorXd ref = VectorXd::Zero(b.size());
+  for (int i = 0; i < M; ++i) {
+    const Eigen::RowVectorXd r = b.row(2.0 * kPi * (i + 0.5) / M);
+    const double f = e.force(r.dot(Z), 0.0, nullptr);
+    ref(0) += f / M;
+    for (int c = 1; c < b.size(); ++c) ref(c) += 2.0 * f * r(c) / M;
+  }
+  return ref;
+}
+
+TEST(HarmonicBalance, PiecewiseLinearLawsAreIntegratedExactly) {
+  // A contact (push only, preloaded), a deadband and a stop, driven by bias + 3 harmonics, with
+  // only 16 samples: the ramps are integrated between the located crossings of their kinks, so
+  // the coefficients equal quadrature of the law (2^21 points, error ~1e-12 here) and dF/dZ
+  // equals differences of the evaluator.
+  const numerics::FourierBasis b(3, 16);
+  VectorXd Z = VectorXd::Zero(b.size());
+  Z << 0.1, 0.5, 0.2, -0.15, 0.0, 0.0, 0.05;
+  const std::vector<elements::ElementPtr> laws = {
+      std::make_shared<elements::Contact>("rail", 20840.0, 0.3),
+      std::make_shared<elements::PiecewiseLinear>("db", "deadband", 0.0, 1e4, 0.2),
+      std::make_shared<elements::PiecewiseLinear>("stop", "stop", 500.0, 5500.0, 0.35)};
+  for (const auto& e : laws) {
+    const auto ev = problems::aft_forces(e, b);
+    problems::HarmonicForce hf;
+    ev->evaluate(Z, b.derivative() * Z, 1.0, true, hf);
+    const VectorXd ref = quadrature(*e, b, Z);
+    EXPECT_LT((hf.F - ref).cwiseAbs().maxCoeff(), 1e-10 * ref.norm()) << e->kind();
+    MatrixXd J(b.size(), b.size());
+    for (int c = 0; c < b.size(); ++c) {
+      VectorXd Zp = Z, Zm = Z;
+      Zp(c) += 1e-6, Zm(c) -= 1e-6;
+      problems::HarmonicForce up, down;
+      ev->evaluate(Zp, b.derivative() * Zp, 1.0, false, up);
+      ev->evaluate(Zm, b.derivative() * Zm, 1.0, false, down);
+      J.col(c) = (up.F - down.F) / 2e-6;
+    }
+    EXPECT_LT((J - hf.Fz).cwiseAbs().maxCoeff(), 1e-6 * J.norm()) << e->kind();
+  }
+}
+
+TEST(HarmonicBalance, ContactBetweenTwoSamplesIsFound) {
+  // A one-sided spring (clearance 0.1) touched by z = 0.1 - R + d + R cos(t - pi/8), R = 0.1,
+  // d = 1e-5: in contact only for |t - pi/8| < sqrt(2 d / R) = 0.014 rad, midway between two of
+  // the 8 samples. The sample signs never see it; the located maximum of z does, and the mean
+  // force equals quadrature (about 7e-4 of K d: missing the contact would give zero).
+  const numerics::FourierBasis b(1, 8);
+  const auto e = std::make_shared<elements::OneSided>("sb", 7.16e6, 0.1, 0.0);
+  const double R = 0.1, d = 1e-5, t0 = kPi / 8.0;
+  VectorXd Z(3);
+  Z << 0.1 - R + d, R * std::cos(t0), R * std::sin(t0);
+  problems::HarmonicForce hf;
+  problems::aft_forces(e, b)->evaluate(Z, b.derivative() * Z, 1.0, false, hf);
+  const VectorXd ref = quadrature(*e, b, Z);
+  ASSERT_GT(ref(0), 1e-4 * 7.16e6 * d);
+  EXPECT_NEAR(hf.F(0), ref(0), 1e-6 * ref(0));
+}
+
 TEST(HarmonicBalance, JacobianMatchesDifferences) {
   // The chain rule through the transforms, on the wheelset (Coulomb, Jenkins slider, deadband
   // flange) at a DF locus point raised to H = 3, and on the forced Duffing at H = 5.
@@ -288,4 +350,49 @@ TEST(HarmonicBalance, HalfCarRockAndRollJumpsMatchTheExactOrbits) {
   const std::vector<double> df = fold_frequencies(analysis::trace_forced(fc.model, fc.options));
   ASSERT_EQ(df.size(), 2u);
   EXPECT_GT(std::fabs(df[0] / 4.846967 - 1.0), 10.0 * std::fabs(w[0] / 4.846967 - 1.0));
+}
+
+TEST(HarmonicBalance, HalfCarContactsCarryNoSamplingError) {
+  // The spring groups' kinks are integrated exactly, so the branch does not depend on N once the
+  // samples find the crossings: bias + 2 harmonics at the default N (32) and at N = 1024 fold at
+  // the same frequencies to 1e-9, and bias + 10 harmonics reaches the exact orbits' folds
+  // (4.846967, 4.904867 rad/s at h0 = 0.5 in: shooting, validation/REPORT.md) to 1e-5.
+  const std::vector<std::string> h05 = {"forced.amplitude=0.0088495575"};
+  analysis::ForcedCase fc = analysis::load_forced_case(case_path("rock_and_roll_halfcar.ini"), h05);
+  fc.options.quiet = true;
+  EXPECT_EQ(HarmonicSetup::default_samples(fc.model, 2), 32);
+  fc.options.harmonics = harmonics(2);
+  const std::vector<double> w32 = fold_frequencies(analysis::trace_forced(fc.model, fc.options));
+  fc.options.harmonics = harmonics(2, 1024);
+  const std::vector<double> w1024 = fold_frequencies(analysis::trace_forced(fc.model, fc.options));
+  ASSERT_EQ(w32.size(), 2u);
+  ASSERT_EQ(w1024.size(), 2u);
+  for (int i = 0; i < 2; ++i) EXPECT_NEAR(w32[i] / w1024[i], 1.0, 1e-9);
+  fc.options.harmonics = harmonics(10);
+  const std::vector<double> w10 = fold_frequencies(analysis::trace_forced(fc.model, fc.options));
+  ASSERT_EQ(w10.size(), 2u);
+  EXPECT_NEAR(w10[0] / 4.84696718, 1.0, 1e-5);
+  EXPECT_NEAR(w10[1] / 4.90486673, 1.0, 1e-5);
+}
+
+TEST(HarmonicBalance, FreightCarRockAndRollJumpConvergesToTheExactFold) {
+  // cases/rock_and_roll.ini (the seed's 6-DOF car) at h0 = 0.375 in: the roll resonance jumps
+  // up where the exact periodic orbits of the same equations fold, at w = 3.38246545 rad/s
+  // (dfcont shoot on this case with CVODES rtol 1e-12). The seed's bias + 2 harmonics is 1.9 %
+  // above it; more harmonics close in: 1.1 % at H = 3, 0.3 % at H = 5.
+  analysis::ForcedCase fc = analysis::load_forced_case(case_path("rock_and_roll.ini"),
+                                                       {"forced.amplitude=0.0066371681", "forced.w_max=3.6"});
+  fc.options.quiet = true;
+  const double exact = 3.38246545;
+  std::vector<double> err;
+  for (int H : {2, 3, 5}) {
+    fc.options.harmonics = harmonics(H);
+    const std::vector<double> w = fold_frequencies(analysis::trace_forced(fc.model, fc.options));
+    ASSERT_EQ(w.size(), 2u) << "H = " << H;
+    err.push_back(w.back() / exact - 1.0);
+  }
+  EXPECT_GT(err[0], 0.015);
+  EXPECT_LT(err[1], err[0]);
+  EXPECT_LT(err[2], err[1]);
+  EXPECT_LT(std::fabs(err[2]), 0.005);
 }

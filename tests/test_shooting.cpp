@@ -2,6 +2,10 @@
 // from Liouville's formula, the two monodromy methods against each other, and the wheelset's
 // exact fold bracketed by fixed-speed simulations.
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
 #include <numbers>
 
 #include "dfcont/analysis/case.hpp"
@@ -255,4 +259,24 @@ TEST(Shooting, ANonConvergingStartStopsTheBranchWithItsReason) {
   EXPECT_TRUE(b.points.empty());
   EXPECT_NE(b.stop_reason.find("did not converge"), std::string::npos) << b.stop_reason;
   EXPECT_NE(b.stop_reason.find("period"), std::string::npos) << b.stop_reason;
+}
+
+TEST(Shooting, CaseKeysSetTheToleranceAndBudgetOfTheExactOrbits) {
+  // [simulate] shoot_rtol and shoot_max_points are what shoot (and validate) use unless the
+  // command line says otherwise: a budget of 3 orbits gives a branch of at most 3 rows that says
+  // it stopped on its budget; a tolerance out of range is refused, naming the key.
+  namespace fs = std::filesystem;
+  const fs::path out = fs::temp_directory_path() / ("dfcont_shoot_keys_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string c = std::string(DFCONT_SOURCE_DIR) + "/cases/duffing_hardening.ini";
+  ASSERT_EQ(dfcont::test::cli("shoot " + c + " --quiet --set simulate.shoot_max_points=3 --out " + out.string()), 0);
+  std::ifstream in(out / "summary.json");
+  std::stringstream json;
+  json << in.rdbuf();
+  EXPECT_NE(json.str().find("point budget reached (3 points)"), std::string::npos);
+  std::string err;
+  EXPECT_EQ(dfcont::test::cli("shoot " + c + " --set simulate.shoot_rtol=0.1 --out " + out.string() + "_bad", &err), 2);
+  EXPECT_NE(err.find("simulate.shoot_rtol"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(out.string() + "_bad"));
+  fs::remove_all(out);
 }

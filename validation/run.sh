@@ -9,7 +9,8 @@ bin="$build/dfcont"
 out="$root/validation/out"
 mkdir -p "$out"
 tmp="$(mktemp "$root/validation/REPORT.md.XXXXXX")"
-trap 'rm -f "$tmp" "$tmp.log"' EXIT
+work="$(mktemp -d)"
+trap 'rm -f "$tmp"; rm -rf "$work"' EXIT
 {
   echo "# dfcont validation report"
   echo
@@ -26,21 +27,40 @@ trap 'rm -f "$tmp" "$tmp.log"' EXIT
   echo "stepped sweeps up and down. Random cases: statistical linearization against Monte Carlo."
   echo
 } > "$tmp"
+# Cases run side by side (DFCONT_VALIDATION_JOBS, default one per core); the report keeps the
+# cases' order, each with the CPU time of its own run.
+jobs_max="${DFCONT_VALIDATION_JOBS:-$(nproc)}"
+validate_case() {
+  local case="$1" stem="$2" analysis="$3" cpu
+  TIMEFORMAT='%U %S'
+  if cpu=$( { time "$bin" validate "$case" --analysis "$analysis" --out "$out/$stem" --quiet >"$work/$stem.log" 2>&1; } 2>&1 ); then
+    awk -v t="$cpu" 'BEGIN { split(t, a, " "); printf "%.1f", a[1] + a[2] }' > "$work/$stem.cpu"
+  fi
+}
+stems=()
 for case in "$root"/cases/*.ini; do
   stem="$(basename "$case" .ini)"
   if grep -q '^\[hunting\]' "$case"; then analysis=hunting
   elif grep -q '^\[forced\]' "$case"; then analysis=forced
   elif grep -q '^\[random\]' "$case"; then analysis=random
   else continue; fi
+  while [ "$(jobs -rp | wc -l)" -ge "$jobs_max" ]; do wait -n || true; done
   echo "validation: $stem ($analysis)" >&2
-  TIMEFORMAT='%U %S'
-  cpu=$( { time "$bin" validate "$case" --analysis "$analysis" --out "$out/$stem" --quiet >"$tmp.log" 2>&1; } 2>&1 ) ||
-    { cat "$tmp.log" >&2; exit 1; }
+  validate_case "$case" "$stem" "$analysis" &
+  stems+=("$stem")
+done
+wait
+for stem in "${stems[@]}"; do
+  if [ ! -f "$work/$stem.cpu" ]; then
+    cat "$work/$stem.log" >&2
+    echo "validation/run.sh: validate failed on cases/$stem.ini (its output is above)" >&2
+    exit 1
+  fi
   cat "$out/$stem/report.md" >> "$tmp"
-  echo "_CPU time for this case (user + system): $(awk -v t="$cpu" 'BEGIN { split(t, a, " "); printf "%.1f", a[1] + a[2] }') s._" >> "$tmp"
+  echo "_CPU time for this case (user + system): $(cat "$work/$stem.cpu") s._" >> "$tmp"
   echo >> "$tmp"
 done
-rm -f "$tmp.log"
 mv "$tmp" "$root/validation/REPORT.md"
+rm -rf "$work"
 trap - EXIT
 echo "wrote validation/REPORT.md"

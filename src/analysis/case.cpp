@@ -21,6 +21,8 @@ SimSettings SimSettings::read(io::CaseConfig& cfg) {
   s.ramp_rates = cfg.list(k + "ramp_rates", std::vector<double>{});
   s.sweep_points = cfg.integer(k + "sweep_points", s.sweep_points);
   s.ramp_stop = cfg.num(k + "ramp_stop", s.ramp_stop);
+  s.shoot_rtol = cfg.num(k + "shoot_rtol", s.shoot_rtol);
+  s.shoot_max_points = cfg.integer(k + "shoot_max_points", s.shoot_max_points);
   for (double h : cfg.list(k + "harmonics", std::vector<double>{})) {
     cfg.require(h >= 1 && h <= 200 && h == std::floor(h), k + "harmonics", h, "must be whole numbers in [1, 200]");
     s.harmonics.push_back(static_cast<int>(h));
@@ -34,6 +36,8 @@ SimSettings SimSettings::read(io::CaseConfig& cfg) {
   for (double r : s.ramp_rates) need(r > 0, "ramp_rates", r, "must be > 0");
   need(s.ramp_stop > 0 && s.ramp_stop < 1, "ramp_stop", s.ramp_stop, "must be in (0, 1)");
   need(s.sweep_points >= 3, "sweep_points", s.sweep_points, "must be >= 3");
+  need(s.shoot_rtol >= 1e-14 && s.shoot_rtol <= 1e-4, "shoot_rtol", s.shoot_rtol, "must be in [1e-14, 1e-4]");
+  need(s.shoot_max_points >= 2 && s.shoot_max_points <= 100000, "shoot_max_points", s.shoot_max_points, "must be in [2, 100000]");
   return s;
 }
 

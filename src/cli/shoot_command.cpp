@@ -22,8 +22,8 @@ int run_shoot(const std::vector<std::string>& args) {
       "segments", po::value(&so.segments)->default_value(1), "shooting segments M (multiple shooting for unstable orbits)")(
       "derivatives", po::value(&derivatives)->default_value("sensitivities"),
       "monodromy from CVODES sensitivities with saltation (sensitivities) or from differences of the flow (differences)")(
-      "rtol", po::value(&so.rtol)->default_value(1e-10), "CVODES relative tolerance")(
-      "max-points", po::value(&so.steps.max_points)->default_value(300), "largest number of orbits per direction");
+      "rtol", po::value<double>(), "CVODES relative tolerance (default: [simulate] shoot_rtol, 1e-10)")(
+      "max-points", po::value<int>(), "largest number of orbits per direction (default: [simulate] shoot_max_points, 300)");
   const auto a = parse_case_args("shoot", args, opts,
                                  "Writes DIR/branch.csv (parameter, period, amp_ and h1_ per DOF, stable, max_multiplier,\n"
                                  "residual), DIR/summary.json (folds, bifurcations, stop reasons) and DIR/branch.svg\n"
@@ -31,6 +31,8 @@ int run_shoot(const std::vector<std::string>& args) {
                                  "Example: dfcont shoot cases/wheelset_deadband.ini\n");
   if (!a) return 0;
   analysis::Case c = analysis::load_case(a->case_path, a->sets);
+  so.rtol = a->vm.count("rtol") ? a->vm["rtol"].as<double>() : c.sim.shoot_rtol;
+  so.steps.max_points = a->vm.count("max-points") ? a->vm["max-points"].as<int>() : c.sim.shoot_max_points;
   if (analysis.empty()) analysis = c.hunting ? "hunting" : "forced";
   if (analysis != "hunting" && analysis != "forced")
     throw Error("--analysis '" + analysis + "' must be hunting or forced");

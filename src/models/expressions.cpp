@@ -211,29 +211,40 @@ std::vector<double> combination(const Expression& e, SymbolTable& table, const s
   if (!input_part) inputs = {};
   std::vector<std::string> all = dofs;
   all.insert(all.end(), inputs.begin(), inputs.end());
-  for (const auto& u : e.uses())
-    if (table.kind(u) != "parameter" && std::find(all.begin(), all.end(), u) == all.end())
-      fail("uses the " + table.kind(u) + " '" + u + "', which cannot enter here");
-  for (const auto& s : all) table.slot(s) = 0.0;
+  // Only the DOFs and inputs the text reads can have a nonzero coefficient: evaluate those alone,
+  // through their slots looked up once (assembly runs this for every connection, five times).
+  std::vector<std::size_t> used;
+  for (const auto& u : e.uses()) {
+    const auto it = std::find(all.begin(), all.end(), u);
+    if (it == all.end()) {
+      if (table.kind(u) != "parameter") fail("uses the " + table.kind(u) + " '" + u + "', which cannot enter here");
+      continue;
+    }
+    const auto j = static_cast<std::size_t>(it - all.begin());
+    if (std::find(used.begin(), used.end(), j) == used.end()) used.push_back(j);
+  }
+  std::vector<double*> slot;
+  for (std::size_t j : used) slot.push_back(&table.slot(all[j]));
+  for (double* v : slot) *v = 0.0;
   if (std::abs(e.value()) > 0.0) fail("has a constant term (" + fmt(e.value()) + "): it must be a linear combination of DOFs");
-  std::vector<double> coef(all.size());
+  std::vector<double> coef(all.size(), 0.0);
   double scale = 0.0;
-  for (std::size_t j = 0; j < all.size(); ++j) {
-    table.slot(all[j]) = 1.0;
-    coef[j] = e.value();
-    table.slot(all[j]) = 0.0;
-    scale = std::max(scale, std::abs(coef[j]));
+  for (std::size_t i = 0; i < used.size(); ++i) {
+    *slot[i] = 1.0;
+    coef[used[i]] = e.value();
+    *slot[i] = 0.0;
+    scale = std::max(scale, std::abs(coef[used[i]]));
   }
   // Linear: the value at a generic point equals the combination of the coefficients.
   double expect = 0.0;
-  for (std::size_t j = 0; j < all.size(); ++j) {
-    const double r = 0.5 + 0.37 * static_cast<double>(j + 1);
-    table.slot(all[j]) = r;
-    expect += coef[j] * r;
+  for (std::size_t i = 0; i < used.size(); ++i) {
+    const double r = 0.5 + 0.37 * static_cast<double>(used[i] + 1);
+    *slot[i] = r;
+    expect += coef[used[i]] * r;
   }
   const double got = e.value();
-  for (const auto& s : all) table.slot(s) = 0.0;
-  if (std::abs(got - expect) > 1e-9 * (scale * static_cast<double>(all.size()) + 1e-300))
+  for (double* v : slot) *v = 0.0;
+  if (std::abs(got - expect) > 1e-9 * (scale * static_cast<double>(used.size()) + 1e-300))
     fail("is not linear in the DOFs and inputs (a product, power or function of them)");
   if (scale == 0.0) fail("is zero for every DOF: the combination names no DOF or input with a nonzero coefficient");
   if (input_part) input_part->assign(coef.begin() + static_cast<long>(dofs.size()), coef.end());

@@ -17,12 +17,18 @@ using Eigen::Index;
 
 int HarmonicSetup::default_samples(const model::Model& m, int H) {
   int degree = 1;
+  bool located = false;  // piecewise-linear laws: the samples only have to find the crossings
   for (const auto& t : m.elements) {
+    if (t.element->piecewise_linear() && t.element->state_size() == 0) {
+      located = true;
+      continue;
+    }
     const int d = t.element->polynomial_degree();
     if (d < 0) return std::max(512, 8 * (2 * H + 1));
     degree = std::max(degree, d);
   }
-  const int N = FourierBasis::aliasing_free(H, degree);
+  int N = FourierBasis::aliasing_free(H, degree);
+  if (located) N = std::max({N, 32, 8 * H});
   return N + (N % 2);
 }
 

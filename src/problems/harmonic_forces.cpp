@@ -20,6 +20,51 @@ double slope(const elements::Element& e, double z, double v, double h, bool in_r
   return (e.force(z + h, v) - e.force(z - h, v)) / (2.0 * h);
 }
 
+// The angle in (lo, hi) where the trigonometric polynomial x (coefficients X, derivative DX)
+// crosses `level`, x(lo) - level having the sign of `below`: safeguarded Newton.
+double locate(const FourierBasis& b, const VectorXd& X, const VectorXd& DX, double level, double lo, double hi,
+              double below) {
+  double t = 0.5 * (lo + hi);
+  for (int it = 0; it < 60; ++it) {
+    const double f = b.row(t).dot(X) - level;
+    if (f == 0.0) return t;
+    if ((f >= 0.0) == (below >= 0.0)) lo = t; else hi = t;
+    const double d = b.row(t).dot(DX), next = t - f / d;
+    t = (d != 0.0 && next > lo && next < hi) ? next : 0.5 * (lo + hi);
+    if (hi - lo < 1e-15 * (1.0 + hi)) break;
+  }
+  return std::fmod(t, 2.0 * kPi);
+}
+
+// The angles where x = E X crosses `level`, sorted. Between the samples and the located extrema
+// of x (sign changes of x') x is monotone, so a shallow dip between two samples is found too (a
+// contact that starts to lift, a rate that touches zero).
+std::vector<double> crossings(const FourierBasis& b, const VectorXd& X, const VectorXd& DX, const VectorXd& x,
+                              double level) {
+  const int N = b.samples();
+  const VectorXd dx = b.synthesis() * DX, DDX = b.derivative() * DX;
+  std::vector<std::pair<double, double>> pts;  // (angle, x - level), x monotone in between
+  pts.reserve(2 * N + 1);
+  for (int n = 0; n < N; ++n) {
+    const int m = (n + 1) % N;
+    const double lo = b.theta(n), hi = n + 1 == N ? 2.0 * kPi : b.theta(m);
+    pts.emplace_back(lo, x(n) - level);
+    if ((dx(n) >= 0.0) == (dx(m) >= 0.0)) continue;
+    double t = locate(b, DX, DDX, 0.0, lo, hi, dx(n));
+    if (t < lo) t = hi;  // wrapped to 0 at the end of the period
+    pts.emplace_back(t, b.row(t).dot(X) - level);
+  }
+  pts.emplace_back(2.0 * kPi, x(0) - level);
+  std::vector<double> th;
+  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+    const auto& [a, fa] = pts[i];
+    const auto& [c, fc] = pts[i + 1];
+    if ((fa >= 0.0) != (fc >= 0.0)) th.push_back(locate(b, X, DX, level, a, c, fa));
+  }
+  std::sort(th.begin(), th.end());
+  return th;
+}
+
 // F0 sgn(v(theta)) integrated exactly between the zero crossings of v (a trigonometric
 // polynomial), so the coefficients are smooth in V; crossings located by safeguarded Newton.
 class CoulombPart {
@@ -27,20 +72,13 @@ class CoulombPart {
   CoulombPart(double F0, const FourierBasis& b) : F0_(F0), b_(b) {}
 
   void add(const VectorXd& V, const VectorXd& v, VectorXd& F, MatrixXd* Fv) const {
-    const int N = b_.samples();
     if (v.cwiseAbs().maxCoeff() == 0.0) return;  // no motion: the set-valued law gives zero by symmetry
     const VectorXd DV = b_.derivative() * V;
-    std::vector<double> th;
-    for (int n = 0; n < N; ++n) {
-      const int m = (n + 1) % N;
-      if ((v(n) >= 0.0) == (v(m) >= 0.0)) continue;
-      th.push_back(locate(V, DV, b_.theta(n), n + 1 == N ? 2.0 * kPi : b_.theta(m), v(n)));
-    }
+    const std::vector<double> th = crossings(b_, V, DV, v, 0.0);
     if (th.empty()) {
       F(0) += F0_ * (v(0) >= 0.0 ? 1.0 : -1.0);
       return;
     }
-    std::sort(th.begin(), th.end());
     const std::size_t k = th.size();
     // Sign on each interval (th[i], th[i+1]): that of v just after th[i].
     std::vector<double> s(k);
@@ -69,19 +107,6 @@ class CoulombPart {
  private:
   double F0_;
   const FourierBasis& b_;
-
-  double locate(const VectorXd& V, const VectorXd& DV, double lo, double hi, double vlo) const {
-    double t = 0.5 * (lo + hi);
-    for (int it = 0; it < 60; ++it) {
-      const double f = b_.row(t).dot(V);
-      if (f == 0.0) return t;
-      if ((f >= 0.0) == (vlo >= 0.0)) lo = t; else hi = t;
-      const double d = b_.row(t).dot(DV), next = t - f / d;
-      t = (d != 0.0 && next > lo && next < hi) ? next : 0.5 * (lo + hi);
-      if (hi - lo < 1e-15 * (1.0 + hi)) break;
-    }
-    return std::fmod(t, 2.0 * kPi);
-  }
 };
 
 class Pointwise : public ForceEvaluator {
@@ -125,6 +150,112 @@ class Pointwise : public ForceEvaluator {
   CoulombPart coulomb_;
   mutable VectorXd z_, v_, f_, fz_, fv_;
   mutable MatrixXd PE_;
+};
+
+// Integrals over [a, c] of the products of basis functions, G(i, l) = int phi_i phi_l, and of the
+// functions themselves, g(i) = int phi_i (phi = 1, cos t, sin t, ..., cos Ht, sin Ht).
+void add_products(int H, double a, double c, MatrixXd& G, VectorXd& g) {
+  std::vector<double> C(2 * H + 1), S(2 * H + 1);  // int cos(n t), int sin(n t), n = 0..2H
+  C[0] = c - a, S[0] = 0.0;
+  for (int n = 1; n <= 2 * H; ++n) {
+    C[n] = (std::sin(n * c) - std::sin(n * a)) / n;
+    S[n] = (std::cos(n * a) - std::cos(n * c)) / n;
+  }
+  auto Sd = [&](int n) { return n >= 0 ? S[n] : -S[-n]; };
+  for (int p = 0; p <= H; ++p) {
+    const int cp = FourierBasis::cos_index(p), sp = FourierBasis::sin_index(p);
+    g(cp) += C[p];
+    if (p > 0) g(sp) += S[p];
+    for (int q = 0; q <= H; ++q) {
+      const int cq = FourierBasis::cos_index(q), sq = FourierBasis::sin_index(q), d = std::abs(p - q);
+      G(cp, cq) += 0.5 * (C[d] + C[p + q]);
+      if (p > 0 && q > 0) G(sp, sq) += 0.5 * (C[d] - C[p + q]);
+      if (p > 0) G(sp, cq) += 0.5 * (S[p + q] + Sd(p - q));
+      if (q > 0) G(cp, sq) += 0.5 * (S[p + q] + Sd(q - p));
+    }
+  }
+}
+
+// Continuous piecewise-linear laws (deadband, stops, saturation, one-sided springs, contacts),
+// f(z) = c0 + s0 z + sum_j ds_j max(z - k_j, 0), plus any Coulomb part: each ramp is integrated
+// exactly over the located intervals where z > k_j. The coefficients carry no sampling error, so
+// a few samples per harmonic suffice (they only find the crossings), and dF/dZ is exact: the ramp
+// vanishes at the crossings, so moving them adds nothing.
+class Kinked : public ForceEvaluator {
+ public:
+  Kinked(elements::ElementPtr e, const FourierBasis& b) : e_(std::move(e)), b_(b), coulomb_(e_->coulomb_level(), b) {
+    kinks_ = e_->kinks();
+    std::sort(kinks_.begin(), kinks_.end());
+    kinks_.erase(std::unique(kinks_.begin(), kinks_.end()), kinks_.end());
+    auto f = [&](double z) { return e_->force(z, 0.0); };
+    double span = 1.0;
+    for (double k : kinks_) span = std::max(span, 2.0 * std::fabs(k));
+    if (kinks_.empty()) {
+      s0_ = (f(span) - f(-span)) / (2.0 * span), c0_ = f(0.0);
+      return;
+    }
+    const double k1 = kinks_.front();
+    s0_ = (f(k1) - f(k1 - span)) / span, c0_ = f(k1) - s0_ * k1;
+    double before = s0_;
+    for (std::size_t j = 0; j < kinks_.size(); ++j) {
+      const double kj = kinks_[j];
+      const double after = j + 1 < kinks_.size() ? (f(kinks_[j + 1]) - f(kj)) / (kinks_[j + 1] - kj) : (f(kj + span) - f(kj)) / span;
+      ds_.push_back(after - before);
+      before = after;
+    }
+  }
+
+  void evaluate(const VectorXd& Z, const VectorXd& V, double /*w*/, bool derivs, HarmonicForce& out) const override {
+    const int m = b_.size();
+    out.F = s0_ * Z;
+    out.F(0) += c0_;
+    if (derivs) {
+      out.Fz = s0_ * MatrixXd::Identity(m, m);
+      out.Fv.setZero(m, m);
+      out.Fw.setZero(m);
+    }
+    if (!kinks_.empty()) {
+      z_.noalias() = b_.synthesis() * Z;
+      const VectorXd DZ = b_.derivative() * Z;
+      for (std::size_t j = 0; j < kinks_.size(); ++j) ramp(Z, DZ, kinks_[j], ds_[j], out, derivs);
+    }
+    if (e_->coulomb_level() > 0.0) {
+      v_.noalias() = b_.synthesis() * V;
+      coulomb_.add(V, v_, out.F, derivs ? &out.Fv : nullptr);
+    }
+  }
+
+ private:
+  elements::ElementPtr e_;
+  const FourierBasis& b_;
+  CoulombPart coulomb_;
+  std::vector<double> kinks_, ds_;
+  double s0_ = 0.0, c0_ = 0.0;
+  mutable VectorXd z_, v_, g_;
+  mutable MatrixXd G_;
+
+  // ds max(z - k, 0): int over {z > k} of (z - k) phi, normalised as the analysis (1/2pi, 1/pi).
+  void ramp(const VectorXd& Z, const VectorXd& DZ, double k, double ds, HarmonicForce& out, bool derivs) const {
+    const int m = b_.size(), H = b_.harmonics();
+    const std::vector<double> th = crossings(b_, Z, DZ, z_, k);
+    if (th.empty() && z_(0) < k) return;  // below the kink all period
+    G_.setZero(m, m);
+    g_.setZero(m);
+    if (th.empty()) {
+      add_products(H, 0.0, 2.0 * kPi, G_, g_);
+    } else {
+      for (std::size_t i = 0; i < th.size(); ++i) {
+        const double a = th[i], c = i + 1 < th.size() ? th[i + 1] : th[0] + 2.0 * kPi;
+        if (b_.row(0.5 * (a + c)).dot(Z) > k) add_products(H, a, c, G_, g_);
+      }
+    }
+    G_.row(0) /= 2.0 * kPi;
+    G_.bottomRows(m - 1) /= kPi;
+    g_(0) /= 2.0 * kPi;
+    g_.tail(m - 1) /= kPi;
+    out.F.noalias() += ds * (G_ * Z - k * g_);
+    if (derivs) out.Fz.noalias() += ds * G_;
+  }
 };
 
 // Rate-independent hysteresis: the settled loop over the samples; Fz by differences of the map.
@@ -211,6 +342,7 @@ class Describing : public ForceEvaluator {
 
 std::unique_ptr<ForceEvaluator> aft_forces(elements::ElementPtr e, const FourierBasis& basis) {
   if (e->state_size() > 0) return std::make_unique<Hysteretic>(std::move(e), basis);
+  if (e->piecewise_linear()) return std::make_unique<Kinked>(std::move(e), basis);
   return std::make_unique<Pointwise>(std::move(e), basis);
 }
 

@@ -26,9 +26,12 @@ struct SimSettings {
   double ramp_stop = 0.5;          // hunting has stopped below this fraction of the start amplitude
   int sweep_points = 40;           // stepped frequency sweep (forced)
   std::vector<int> harmonics;      // validate: harmonic-balance orders compared with the exact folds
+  double shoot_rtol = 1e-10;       // exact periodic orbits (shoot, validate): CVODES relative tolerance
+  int shoot_max_points = 300;      // and their point budget per direction
   bool quiet = false;
   // [simulate] keys: rtol, atol, method (bdf | adams), friction (events | regularised), eps,
-  // max_periods, tol, floquet, ramp_rates, sweep_points. Every key has a default.
+  // max_periods, tol, floquet, ramp_rates, sweep_points, harmonics, shoot_rtol, shoot_max_points.
+  // Every key has a default.
   static SimSettings read(io::CaseConfig& cfg);
 };
 

@@ -18,6 +18,7 @@ class PiecewiseLinear : public Element {
   std::vector<double> kinks() const override;
   double linear_gain() const override { return delta_ > 0.0 ? K1_ : K2_; }
   int polynomial_degree() const override { return delta_ == 0.0 || K1_ == K2_ ? 1 : -1; }
+  bool piecewise_linear() const override { return true; }
   bool closed_form() const override { return true; }
   cplx sidf(double A, double w) const override;
   cplx sidf_dA(double A, double w) const override;
@@ -40,6 +41,7 @@ class SpringCoulomb : public Element {
   std::vector<double> rate_kinks() const override { return {0.0}; }
   double linear_gain() const override { return Ks_; }
   double coulomb_level() const override { return F0_; }
+  bool piecewise_linear() const override { return true; }  // Ks z besides the Coulomb part
   bool closed_form() const override { return true; }
   cplx sidf(double A, double w) const override;
   cplx sidf_dA(double A, double w) const override;
@@ -107,6 +109,7 @@ class OneSided : public Element {
   std::string kind() const override { return "one_sided"; }
   double force(double z, double zdot, const double* s) const override;
   std::vector<double> kinks() const override { return {e_}; }
+  bool piecewise_linear() const override { return true; }
   double linear_gain() const override { return e_ < 0.0 ? K_ : 0.0; }
   bool closed_form() const override { return true; }
   cplx sidf(double A, double w) const override;

@@ -70,6 +70,9 @@ class Element {
   // Degree of the law when it is a polynomial in z (AFT is then free of aliasing for enough
   // samples); -1 when it is not (kinks, friction, tables).
   virtual int polynomial_degree() const { return -1; }
+  // force(z, 0) is continuous and linear between kinks() (a Coulomb part aside): harmonic balance
+  // then integrates the law exactly between the located crossings of the kinks.
+  virtual bool piecewise_linear() const { return false; }
   // A contact that carries no load at input z (a lifted wheel): harmonic balance reports the
   // fraction of the period spent so.
   virtual bool lifted(double /*z*/) const { return false; }

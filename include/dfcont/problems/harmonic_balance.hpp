@@ -42,8 +42,9 @@ class ForceEvaluator {
   virtual void evaluate(const VectorXd& Z, const VectorXd& V, double w, bool derivatives, HarmonicForce& out) const = 0;
 };
 
-// AFT: memoryless laws sampled pointwise with central-difference slopes; a Coulomb part F0 sgn(zdot)
-// integrated exactly between the located zero crossings of zdot (smooth in Z, no N^-1 error);
+// AFT: memoryless laws sampled pointwise with central-difference slopes; piecewise-linear laws and
+// a Coulomb part F0 sgn(zdot) integrated exactly between the located crossings of their kinks
+// (of zdot = 0 for Coulomb): smooth in Z, no sampling error;
 // hysteretic laws (play operator) run over two periods of samples, Fz by differences of the map.
 std::unique_ptr<ForceEvaluator> aft_forces(elements::ElementPtr e, const numerics::FourierBasis& basis);
 // H = 1 only: the element's bias+sinusoid describing function (didf; sidf when the bias is zero).
@@ -53,8 +54,9 @@ struct HarmonicSetup {
   int harmonics = 1;        // H
   int samples = 0;          // N (AFT); 0: default_samples()
   bool describing = false;  // H = 1 with the elements' describing functions instead of AFT
-  // N free of aliasing for polynomial laws ((p + 1) H + 1, even), else 512 (error ~10/N^2 for
-  // laws with kinks, df-reference.md section 9).
+  // N free of aliasing for polynomial laws ((p + 1) H + 1, even); with piecewise-linear laws
+  // (integrated exactly between located crossings) at least max(32, 8H); else 512 (error ~10/N^2
+  // for sampled kinks, df-reference.md section 9).
   static int default_samples(const model::Model& m, int H);
   void check() const;
 };
