@@ -123,6 +123,16 @@ void check_plot(const fs::path& file, bool with_units) {
     EXPECT_GE(t.y - t.size, -1.0) << where << ": " << t.cls << " '" << t.content << "' above the canvas";
     EXPECT_LE(t.y, svg.height + 1.0) << where << ": " << t.cls << " '" << t.content << "' below the canvas";
   }
+  // Special-point labels never overprint one another (a crowded plot drops labels instead).
+  std::vector<const Text*> labels;
+  for (const Text& t : svg.texts)
+    if (t.cls == "marker-label") labels.push_back(&t);
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    for (std::size_t j = i + 1; j < labels.size(); ++j) {
+      const Text &a = *labels[i], &b = *labels[j];
+      const bool apart = a.x + width(a) <= b.x || b.x + width(b) <= a.x || a.y <= b.y - b.size || b.y <= a.y - a.size;
+      EXPECT_TRUE(apart) << where << ": '" << a.content << "' overprints '" << b.content << "'";
+    }
   EXPECT_EQ(titles, 1) << where;
   EXPECT_EQ(axis_labels, static_cast<int>(svg.frames.size()) + 1) << where << ": an x label and a y label per panel";
   for (const Rect& r : svg.legends) {

@@ -288,9 +288,11 @@ std::string SvgPlot::str() const {
     placed.push_back({0, ref_boxes.back()});
   }
   // Marker labels: the first of above-right, below-right, above-left, below-left (near, then
-  // farther) that stays in the panel and covers nothing; else one clear of the other labels.
+  // farther) that stays in the panel and covers nothing; else one clear of the other labels;
+  // else none (a crowded plot keeps its markers, the outputs list every special point).
   struct Label {
     double x, y;
+    bool shown = true;
   };
   std::vector<Label> mlabels;
   for (const auto& m : marks_) {
@@ -308,11 +310,10 @@ std::string SvgPlot::str() const {
     auto on_label = [&](const Box& b) {
       return std::any_of(placed.begin(), placed.end(), [&](const auto& q) { return q.first == p && q.second.overlaps(b); });
     };
-    for (int pass = 0; pass < 2 && !found; ++pass)  // then: clear of other labels; then: inside
-      for (const Box& o : options)
-        if (inside(o, p) && (pass == 1 || !on_label(o))) { best = o, found = true; break; }
-    placed.push_back({p, best});
-    mlabels.push_back({best.x0, best.y1 - 3});
+    for (const Box& o : options)
+      if (!found && inside(o, p) && !on_label(o)) best = o, found = true;
+    if (found && !m.label.empty()) placed.push_back({p, best});
+    mlabels.push_back({best.x0, best.y1 - 3, found});
   }
 
   // Legends: an inside corner that covers nothing, else the free place nearest the top right,
@@ -416,10 +417,20 @@ std::string SvgPlot::str() const {
         o += "<circle class=\"marker\" cx=\"" + num(X(fx(m.x))) + "\" cy=\"" + num(Y(p, fy(m.y))) + "\" r=\"4\" fill=\"black\"/>\n";
     o += "</g>\n";
   }
-  for (std::size_t i = 0; i < marks_.size(); ++i)
-    if (!marks_[i].label.empty())
-      o += "<text class=\"marker-label\" x=\"" + num(mlabels[i].x) + "\" y=\"" + num(mlabels[i].y) +
-           "\" font-size=\"11\">" + escape(marks_[i].label) + "</text>\n";
+  int unlabelled = 0;
+  for (std::size_t i = 0; i < marks_.size(); ++i) {
+    if (marks_[i].label.empty()) continue;
+    if (!mlabels[i].shown) {
+      ++unlabelled;
+      continue;
+    }
+    o += "<text class=\"marker-label\" x=\"" + num(mlabels[i].x) + "\" y=\"" + num(mlabels[i].y) +
+         "\" font-size=\"11\">" + escape(marks_[i].label) + "</text>\n";
+  }
+  if (unlabelled > 0)
+    o += "<text class=\"note\" x=\"6\" y=\"" + num(H - 4) + "\" font-size=\"10\" fill=\"#555555\">" +
+         std::to_string(unlabelled) + " more special point" + (unlabelled > 1 ? "s" : "") +
+         " without a label (no room): every one is in the outputs</text>\n";
   for (std::size_t i = 0; i < refs_.size(); ++i)
     o += "<text class=\"marker-label\" x=\"" + num(ref_boxes[i].x0) + "\" y=\"" + num(ref_boxes[i].y1 - 3) +
          "\" font-size=\"11\" fill=\"#333333\">" + escape(refs_[i].label) + "</text>\n";
