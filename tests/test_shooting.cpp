@@ -278,5 +278,10 @@ TEST(Shooting, CaseKeysSetTheToleranceAndBudgetOfTheExactOrbits) {
   EXPECT_EQ(dfcont::test::cli("shoot " + c + " --set simulate.shoot_rtol=0.1 --out " + out.string() + "_bad", &err), 2);
   EXPECT_NE(err.find("simulate.shoot_rtol"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(out.string() + "_bad"));
+  for (const char* bad : {"--rtol 1", "--max-points 0"}) {
+    EXPECT_EQ(dfcont::test::cli("shoot " + c + " " + bad + " --out " + out.string() + "_bad", &err), 2) << bad;
+    EXPECT_NE(err.find(std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(out.string() + "_bad")) << bad << " left an output directory";
+  }
   fs::remove_all(out);
 }

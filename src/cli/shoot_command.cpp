@@ -40,11 +40,13 @@ int run_shoot(const std::vector<std::string>& args) {
   else if (derivatives == "differences") so.derivatives = simulation::Derivatives::differences;
   else throw Error("--derivatives '" + derivatives + "' must be sensitivities or differences");
   if (so.segments < 1 || so.segments > 1000) throw Error("--segments " + std::to_string(so.segments) + " must be in 1..1000");
-  claim_output(*a);
   if (!(so.rtol >= 1e-14 && so.rtol <= 1e-4)) throw Error("--rtol " + fmt(so.rtol) + " must be in [1e-14, 1e-4]");
+  if (so.steps.max_points < 2 || so.steps.max_points > 100000)
+    throw Error("--max-points " + std::to_string(so.steps.max_points) + " must be in [2, 100000]");
   so.steps.check();
   so.quiet = a->quiet;
   analysis::require_section(c, a->case_path, analysis);
+  claim_output(*a);  // only once the input is known to be good: a refused run leaves no directory
   core::BranchRecord r;
   // Exact orbits start from the DF branch, whatever method the case prefers.
   if (c.hunting) c.hunting->harmonics.reset();
