@@ -36,30 +36,35 @@ double locate(const FourierBasis& b, const VectorXd& X, const VectorXd& DX, doub
   return std::fmod(t, 2.0 * kPi);
 }
 
-// The angles where x = E X crosses `level`, sorted. Between the samples and the located extrema
-// of x (sign changes of x') x is monotone, so a shallow dip between two samples is found too (a
-// contact that starts to lift, a rate that touches zero).
-std::vector<double> crossings(const FourierBasis& b, const VectorXd& X, const VectorXd& DX, const VectorXd& x,
-                              double level) {
+// Angles between which x = E X is monotone, with x there: the samples and the located extrema
+// of x (sign changes of x'), so a shallow dip between two samples (a contact that starts to lift,
+// a rate that touches zero) is bracketed too. Ends at 2 pi.
+using Monotone = std::vector<std::pair<double, double>>;
+Monotone monotone_pieces(const FourierBasis& b, const VectorXd& X, const VectorXd& DX, const VectorXd& x) {
   const int N = b.samples();
   const VectorXd dx = b.synthesis() * DX, DDX = b.derivative() * DX;
-  std::vector<std::pair<double, double>> pts;  // (angle, x - level), x monotone in between
+  Monotone pts;
   pts.reserve(2 * N + 1);
   for (int n = 0; n < N; ++n) {
     const int m = (n + 1) % N;
     const double lo = b.theta(n), hi = n + 1 == N ? 2.0 * kPi : b.theta(m);
-    pts.emplace_back(lo, x(n) - level);
+    pts.emplace_back(lo, x(n));
     if ((dx(n) >= 0.0) == (dx(m) >= 0.0)) continue;
     double t = locate(b, DX, DDX, 0.0, lo, hi, dx(n));
     if (t < lo) t = hi;  // wrapped to 0 at the end of the period
-    pts.emplace_back(t, b.row(t).dot(X) - level);
+    pts.emplace_back(t, b.row(t).dot(X));
   }
-  pts.emplace_back(2.0 * kPi, x(0) - level);
+  pts.emplace_back(2.0 * kPi, x(0));
+  return pts;
+}
+
+// The angles where x crosses `level`, sorted: at most one in each monotone piece.
+std::vector<double> crossings(const FourierBasis& b, const VectorXd& X, const VectorXd& DX, const Monotone& pts,
+                              double level) {
   std::vector<double> th;
   for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
-    const auto& [a, fa] = pts[i];
-    const auto& [c, fc] = pts[i + 1];
-    if ((fa >= 0.0) != (fc >= 0.0)) th.push_back(locate(b, X, DX, level, a, c, fa));
+    const double fa = pts[i].second - level, fc = pts[i + 1].second - level;
+    if ((fa >= 0.0) != (fc >= 0.0)) th.push_back(locate(b, X, DX, level, pts[i].first, pts[i + 1].first, fa));
   }
   std::sort(th.begin(), th.end());
   return th;
@@ -74,7 +79,7 @@ class CoulombPart {
   void add(const VectorXd& V, const VectorXd& v, VectorXd& F, MatrixXd* Fv) const {
     if (v.cwiseAbs().maxCoeff() == 0.0) return;  // no motion: the set-valued law gives zero by symmetry
     const VectorXd DV = b_.derivative() * V;
-    const std::vector<double> th = crossings(b_, V, DV, v, 0.0);
+    const std::vector<double> th = crossings(b_, V, DV, monotone_pieces(b_, V, DV, v), 0.0);
     if (th.empty()) {
       F(0) += F0_ * (v(0) >= 0.0 ? 1.0 : -1.0);
       return;
@@ -217,7 +222,8 @@ class Kinked : public ForceEvaluator {
     if (!kinks_.empty()) {
       z_.noalias() = b_.synthesis() * Z;
       const VectorXd DZ = b_.derivative() * Z;
-      for (std::size_t j = 0; j < kinks_.size(); ++j) ramp(Z, DZ, kinks_[j], ds_[j], out, derivs);
+      const Monotone pieces = monotone_pieces(b_, Z, DZ, z_);  // shared by every kink
+      for (std::size_t j = 0; j < kinks_.size(); ++j) ramp(Z, DZ, pieces, kinks_[j], ds_[j], out, derivs);
     }
     if (e_->coulomb_level() > 0.0) {
       v_.noalias() = b_.synthesis() * V;
@@ -235,9 +241,10 @@ class Kinked : public ForceEvaluator {
   mutable MatrixXd G_;
 
   // ds max(z - k, 0): int over {z > k} of (z - k) phi, normalised as the analysis (1/2pi, 1/pi).
-  void ramp(const VectorXd& Z, const VectorXd& DZ, double k, double ds, HarmonicForce& out, bool derivs) const {
+  void ramp(const VectorXd& Z, const VectorXd& DZ, const Monotone& pieces, double k, double ds, HarmonicForce& out,
+            bool derivs) const {
     const int m = b_.size(), H = b_.harmonics();
-    const std::vector<double> th = crossings(b_, Z, DZ, z_, k);
+    const std::vector<double> th = crossings(b_, Z, DZ, pieces, k);
     if (th.empty() && z_(0) < k) return;  // below the kink all period
     G_.setZero(m, m);
     g_.setZero(m);
