@@ -158,3 +158,89 @@ TEST(Random, SpatialSpectrumUsesTheFrequencyDomain) {
   EXPECT_FALSE(r.lyapunov_run);
   EXPECT_GT(r.stats.rms_q(0), 0.0);
 }
+
+namespace {
+// Stationary covariance of x' = A x + G w (w white, intensity Q) by the Lyapunov equation
+// A P + P A^T + Q G G^T = 0, solved here by Kronecker products: independent of the library's solvers.
+Eigen::MatrixXd covariance(const Eigen::MatrixXd& A, const Eigen::VectorXd& G, double Q) {
+  const int n = static_cast<int>(A.rows());
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
+  Eigen::MatrixXd L(n * n, n * n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) L.block(i * n, j * n, n, n) = A(i, j) * I + (i == j ? A : Eigen::MatrixXd::Zero(n, n));
+  const Eigen::MatrixXd R = -Q * G * G.transpose();
+  const Eigen::VectorXd p = L.partialPivLu().solve(Eigen::Map<const Eigen::VectorXd>(R.data(), n * n));
+  return Eigen::Map<const Eigen::MatrixXd>(p.data(), n, n);
+}
+// M x'' + c x' + k x = b u on class-4 track u (S = K V/(w0^2 + w^2), K = 9.9e-5, V = 1, w0 = 1):
+// the covariance of (x, x', u) and the acceleration row.
+struct TrackOscillator {
+  Eigen::MatrixXd P;
+  Eigen::RowVectorXd acc;
+  TrackOscillator(double M, double c, double k, double b) {
+    Eigen::MatrixXd A(3, 3);
+    A << 0, 1, 0, -k / M, -c / M, b / M, 0, 0, -1;
+    P = covariance(A, Eigen::Vector3d(0, 0, 1), pi * 9.9e-5);
+    acc = A.row(1);
+  }
+  double rms_x() const { return std::sqrt(P(0, 0)); }
+  double rms_acc() const { return std::sqrt((acc * P * acc.transpose())(0, 0)); }
+};
+std::vector<std::string> track_matrix(std::vector<std::string> s) {
+  for (const char* k : {"model.type=matrix", "model.V=1", "random.input=track", "random.class=4", "random.w0=1"})
+    s.emplace_back(k);
+  return s;
+}
+}  // namespace
+
+TEST(Random, AccelerationRmsMatchesTheStateSpaceCovariance) {
+  // 2 x'' + 0.5 x' + 100 x = 100 u + (a cubic spring with beta = 0): the frequency-domain rms of
+  // x'' against the covariance of the state-space form (the test's own Lyapunov solve).
+  io::CaseConfig cfg("", track_matrix({"matrix.dofs=x", "matrix.M=2", "matrix.C=0.5", "matrix.K=100",
+                                       "matrix.inputs=u", "matrix.B=100", "element.s.kind=cubic", "element.s.c=1",
+                                       "element.s.b=1", "element.s.beta=0"}));
+  auto m = models::build_model(cfg);
+  auto o = analysis::RandomOptions::read(cfg, m);
+  cfg.finish();
+  const auto r = analysis::random_response(m, o);
+  const TrackOscillator exact(2.0, 0.5, 100.0, 100.0);
+  EXPECT_TRUE(test::near_rel(r.stats.rms_q(0), exact.rms_x(), 1e-9));
+  EXPECT_TRUE(test::near_rel(r.stats.rms_qddot(0), exact.rms_acc(), 1e-9)) << r.stats.rms_qddot(0);
+  // White noise acting as a force: the acceleration PSD tends to a constant, no finite rms.
+  auto w = load("random_duffing.ini");
+  EXPECT_TRUE(std::isnan(analysis::random_response(w.model, *w.random).stats.rms_qddot(0)));
+}
+
+TEST(Random, StuckFrictionIsHeldAndTheLinkActsRigid) {
+  // Mass a (1) on a spring (100) to the track and a damper (0.5); mass b (1) dragged by Coulomb
+  // friction F0 on b - a, and held by a weak spring (1) and damper (0.01) so that the linear start
+  // (F0 = 0) is stationary. The Gaussian gain sqrt(2/pi) F0/sigma_v grows without bound as
+  // sigma_v -> 0, and with the link rigid the sigma_v it yields is sqrt(pi/2) sigma_F/F0 times the
+  // one assumed, sigma_F = m_b rms(x'') of the rigid two-mass oscillator. Above that level the
+  // friction stays stuck: sigma_v is held and the masses move as one (rms from the covariance).
+  const TrackOscillator rigid(2.0, 0.51, 101.0, 100.0);
+  const double F_lock = std::sqrt(pi / 2) * rigid.rms_acc();  // about; the weak spring adds 1 %
+  auto solve = [&](double F0) {
+    io::CaseConfig cfg("", track_matrix({"matrix.dofs=a, b", "matrix.M=1, 0; 0, 1", "matrix.C=0.5, 0; 0, 0.01",
+                                         "matrix.K=100, 0; 0, 1", "matrix.inputs=u", "matrix.B=100; 0",
+                                         "element.f.kind=coulomb", "element.f.c=-1, 1", "element.f.b=-1, 1",
+                                         "element.f.F0=" + std::to_string(F0)}));
+    auto m = models::build_model(cfg);
+    auto o = analysis::RandomOptions::read(cfg, m);
+    cfg.finish();
+    return analysis::random_response(m, o);
+  };
+  const auto stuck = solve(2.0 * F_lock);
+  ASSERT_TRUE(stuck.frequency.converged && stuck.lyapunov.converged) << stuck.frequency.why << stuck.lyapunov.why << stuck.lyapunov.residual;
+  EXPECT_EQ(stuck.frequency.held.size(), 1u);
+  EXPECT_FALSE(stuck.lyapunov.held.empty());  // there the stuck link's position sigma vanishes too
+  for (int j = 0; j < 2; ++j) EXPECT_TRUE(test::near_rel(stuck.stats.rms_q(j), rigid.rms_x(), 1e-6)) << j;
+  EXPECT_TRUE(test::near_rel(stuck.stats.rms_qddot(1), rigid.rms_acc(), 1e-6));
+  // Below it the friction slips: a finite fixed point, nothing held, mass b lags behind.
+  const auto slips = solve(0.5 * F_lock);
+  ASSERT_TRUE(slips.frequency.converged);
+  EXPECT_TRUE(slips.frequency.held.empty());
+  ASSERT_TRUE(slips.lyapunov.converged && slips.lyapunov.held.empty());
+  for (int i = 0; i < 2; ++i) EXPECT_TRUE(test::near_rel(slips.frequency.sigma(i), slips.lyapunov.sigma(i), 1e-6));
+  EXPECT_LT(slips.stats.rms_q(1), 0.99 * slips.stats.rms_q(0));
+}

@@ -1,6 +1,7 @@
 // The README stays true: every figure below is computed here and must appear in README.md
 // exactly as the code prints it (rounded as the README quotes it). A change that moves a number
 // fails this test until the README is updated with it.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -116,4 +117,38 @@ TEST(Readme, FreightCarTable) {
   EXPECT_EQ(lf[2]->values[kv], loaded.number("nonlinear_critical_speed"));
   EXPECT_TRUE(quoted(format("then a fold at %.2f ft/s", lf[0]->values[kv])));
   EXPECT_TRUE(quoted(format("folds at %.2f and %.2f ft/s (the lowest", lf[1]->values[kv], lf[2]->values[kv])));
+}
+
+TEST(Readme, FreightCarRandomTable) {
+  // Table 7-1 rows: the light car on class 4, 5, 6 alignment at 50 ft/s, with Table 2-3 friction
+  // and with the shipped viscous damping (integrals to 1e-6: the three digits quoted hold).
+  auto row = [](const std::vector<std::string>& sets) {
+    std::vector<double> acc, z1, z2;
+    for (const char* cls : {"4", "5", "6"}) {
+      std::vector<std::string> s = sets;
+      s.push_back(std::string("class=") + cls);
+      s.push_back("random.rel_tol=1e-6");
+      auto c = analysis::load_case(case_path("freight_car_light.ini"), s);
+      c.random->quiet = true;
+      const auto r = analysis::random_response(c.model, *c.random);
+      const auto& d = c.model.dofs();
+      auto element = [&](const std::string& name) {
+        for (std::size_t e = 0; e < c.model.elements.size(); ++e)
+          if (c.model.elements[e].element->name() == name) return static_cast<int>(e);
+        return -1;
+      };
+      acc.push_back(r.stats.rms_qddot(static_cast<int>(std::find(d.begin(), d.end(), "y_C") - d.begin())) / 32.2);  // g
+      z1.push_back(12 * r.stats.rms_input(element("w1_flange")));  // in
+      z2.push_back(12 * r.stats.rms_input(element("w2_flange")));
+    }
+    return std::vector<std::vector<double>>{acc, z1, z2};
+  };
+  const auto f = row({"friction=1", "viscous=0"}), v = row({});
+  EXPECT_TRUE(quoted(format("`--set friction=1 --set viscous=0`): %.3f, %.3f, %.3f g; viscous damping as shipped: %.3f, %.3f, %.3f g",
+                            f[0][0], f[0][1], f[0][2], v[0][0], v[0][1], v[0][2])));
+  EXPECT_TRUE(quoted(format("friction %.3f, %.3f, %.3f in; viscous %.3f, %.3f, %.3f in | as above", f[1][0], f[1][1],
+                            f[1][2], v[1][0], v[1][1], v[1][2])));
+  EXPECT_TRUE(quoted(format("ratios, %.2f and %.2f,", f[1][0] / f[1][1], f[1][1] / f[1][2])));
+  EXPECT_TRUE(quoted(format("friction %.3f, %.3f, %.3f in; viscous %.3f, %.3f, %.3f in | the seed's second", f[2][0],
+                            f[2][1], f[2][2], v[2][0], v[2][1], v[2][2])));
 }

@@ -7,6 +7,7 @@
 #include <memory>
 #include <cmath>
 #include <cstdio>
+#include <iostream>
 
 #include "dfcont/core/continuation.hpp"
 #include "dfcont/error.hpp"
@@ -87,12 +88,11 @@ RandomOptions RandomOptions::read(io::CaseConfig& cfg, const model::Model& m) {
 
 namespace {
 // Progress of a fixed-point solve: how far the log residual has come from its start toward the
-// tolerance (1e-12), in per cent, with the iteration and residual.
-void report_iterations(problems::RandomResponse& rr, const std::string& label, bool quiet) {
+// tolerance, in per cent, with the iteration and residual.
+void report_iterations(problems::RandomResponse& rr, const std::string& label, bool quiet, double tol) {
   auto bar = std::make_shared<io::Progress>(label + " (log residual from start to tolerance, %)", 100, quiet);
   auto r0 = std::make_shared<double>(0.0);
-  rr.set_on_iteration([bar, r0](int it, double res) {
-    constexpr double tol = 1e-12;
+  rr.set_on_iteration([bar, r0, tol](int it, double res) {
     if (it == 0) *r0 = res;
     const double f = *r0 > tol && res > tol ? std::log(*r0 / res) / std::log(*r0 / tol) : 1.0;
     char r[24];
@@ -100,6 +100,15 @@ void report_iterations(problems::RandomResponse& rr, const std::string& label, b
     bar->step(std::clamp(static_cast<int>(100 * f), 0, 99), "iteration " + std::to_string(it) + ", residual " + r);
   });
 }
+// The unknowns held at their floor, for the summary's note and the log.
+std::string held_note(const RandomResult& res, const problems::RandomResponse::Solution& s, bool frequency_domain) {
+  if (s.held.empty()) return "";
+  std::string names;
+  for (int i : s.held) names += (names.empty() ? "" : ", ") + res.unknowns[static_cast<std::size_t>(i)].label;
+  return "held at " + fmt(problems::RandomResponse::held_fraction(frequency_domain)) + " of their start (a friction element that stays stuck: its Gaussian gain grows without "
+         "bound and the sigma it yields stays below the one assumed): " + names;
+}
+
 }  // namespace
 
 RandomResult random_response(const model::Model& m, const RandomOptions& o) {
@@ -117,12 +126,15 @@ RandomResult random_response(const model::Model& m, const RandomOptions& o) {
   r.unknowns = rr.unknowns();
   // Substitution contracts slowly (factor ~0.9 for the Duffing case): give it room.
   const int max_iter = o.substitution ? 2000 : 100;
-  report_iterations(rr, "random: frequency-domain fixed point", o.quiet);
-  r.frequency = rr.solve(true, o.substitution, 1e-12, max_iter);
+  // The frequency-domain sigmas are integrals known to rel_tol: their fixed point cannot be
+  // resolved much below that.
+  const double tol = std::max(1e-12, 10.0 * o.rel_tol);
+  report_iterations(rr, "random: frequency-domain fixed point", o.quiet, tol);
+  r.frequency = rr.solve(true, o.substitution, tol, max_iter);
   if (o.input.kind == RandomInput::Kind::spatial) {
     r.lyapunov.why = "not run: a spatial spectrum has no finite shaping filter here";
   } else if (rr.delay_free()) {
-    report_iterations(rr, "random: Lyapunov fixed point", o.quiet);
+    report_iterations(rr, "random: Lyapunov fixed point", o.quiet, 1e-12);
     r.lyapunov = rr.solve(false, o.substitution, 1e-12, max_iter);
     r.lyapunov_run = true;
   } else {
@@ -131,6 +143,7 @@ RandomResult random_response(const model::Model& m, const RandomOptions& o) {
   if (!r.frequency.converged)
     throw Error("random response of model '" + m.name() + "': the frequency-domain fixed point did not converge (" +
                 r.frequency.why + ")");
+  if (!o.quiet && !r.frequency.held.empty()) std::cerr << "random: " << held_note(r, r.frequency, true) << "\n";
   r.stats = rr.statistics(r.frequency.sigma);
   for (int i = 0; i < o.psd_points; ++i)
     r.psd_w.push_back(o.psd_w_min * std::pow(o.psd_w_max / o.psd_w_min, double(i) / (o.psd_points - 1)));
@@ -295,6 +308,7 @@ core::BranchRecord random_record(const model::Model& m, const RandomOptions& o, 
       return;
     }
     r.set(tag + "_converged", s.converged ? 1.0 : 0.0, "", s.why);
+    r.set(tag + "_held", static_cast<double>(s.held.size()), "", held_note(res, s, tag == "frequency_domain"));
     r.set(tag + "_iterations", s.iterations);
     r.set(tag + "_residual", s.residual);
     for (std::size_t i = 0; i < res.unknowns.size() && i < static_cast<std::size_t>(s.sigma.size()); ++i)
@@ -306,6 +320,13 @@ core::BranchRecord random_record(const model::Model& m, const RandomOptions& o, 
     const std::string& u = m.dof_unit(i);
     r.set("rms_" + m.dofs()[static_cast<std::size_t>(i)], res.stats.rms_q(i), u);
     r.set("rms_" + m.dofs()[static_cast<std::size_t>(i)] + "_dot", res.stats.rms_qdot(i), u.empty() ? "1/s" : u + "/s");
+    const double a = res.stats.rms_qddot(i);
+    const std::string ua = u.empty() ? "1/s^2" : u + "/s^2";
+    if (std::isfinite(a))
+      r.set("rms_" + m.dofs()[static_cast<std::size_t>(i)] + "_ddot", a, ua);
+    else
+      r.set("rms_" + m.dofs()[static_cast<std::size_t>(i)] + "_ddot", std::nullopt, ua,
+            "unbounded: the acceleration PSD falls no faster than 1/w (white noise, or an input through a damper)");
   }
   for (std::size_t e = 0; e < m.elements.size(); ++e)
     r.set("rms_input_" + m.elements[e].element->name(), res.stats.rms_input(static_cast<int>(e)), input_unit(m, m.elements[e]));

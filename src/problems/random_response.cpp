@@ -1,6 +1,7 @@
 #include "dfcont/problems/random_response.hpp"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "dfcont/elements/builtin.hpp"
@@ -95,29 +96,65 @@ std::vector<cplx> RandomResponse::gains(const VectorXd& s, double w) const {
   return N;
 }
 
+VectorXcd RandomResponse::forcing(double w, const VectorXcd& sh, const std::vector<cplx>& N, std::vector<cplx>& zu) const {
+  const cplx jw(0.0, w);
+  VectorXcd F = mats_.Bu.cast<cplx>() * sh + jw * (mats_.Bd.cast<cplx>() * sh);
+  zu.resize(N.size());
+  for (std::size_t e = 0; e < N.size(); ++e) {
+    zu[e] = mats_.g[e].cast<cplx>().dot(sh) + jw * mats_.gd[e].cast<cplx>().dot(sh);
+    F -= N[e] * zu[e] * mats_.b[e].cast<cplx>();
+  }
+  return F;
+}
+
 void RandomResponse::transfer(const VectorXd& s, double w, VectorXcd& q, VectorXcd& z) const {
   const cplx jw(0.0, w);
   VectorXcd sh(m_.ni());
   for (int k = 0; k < m_.ni(); ++k) sh(k) = in_.shape[static_cast<std::size_t>(k)] * std::exp(-jw * mats_.lag(k));
   const std::vector<cplx> N = gains(s, w);
-  VectorXcd F = mats_.Bu.cast<cplx>() * sh + jw * (mats_.Bd.cast<cplx>() * sh);
-  std::vector<cplx> zu(N.size());
-  for (std::size_t e = 0; e < N.size(); ++e) {
-    zu[e] = mats_.g[e].cast<cplx>().dot(sh) + jw * mats_.gd[e].cast<cplx>().dot(sh);
-    F -= N[e] * zu[e] * mats_.b[e].cast<cplx>();
-  }
+  std::vector<cplx> zu;
+  const VectorXcd F = forcing(w, sh, N, zu);
   q = model::dynamic_matrix(mats_, w, N).partialPivLu().solve(F);
   z.resize(static_cast<int>(N.size()));
   for (std::size_t e = 0; e < N.size(); ++e)
     z(static_cast<int>(e)) = mats_.c[e].cast<cplx>().dot(q) + jw * mats_.d[e].cast<cplx>().dot(q) + zu[e];
 }
 
-// what = 0: the unknown sigmas; what = 1: rms of q, q' and element inputs.
+double RandomResponse::scale_frequency() const {
+  return cuts_.empty() ? 1.0 : *std::max_element(cuts_.begin(), cuts_.end());
+}
+
+std::vector<bool> RandomResponse::acceleration_bounded(const VectorXd& s) const {
+  // An acceleration has a finite rms only if its PSD falls faster than 1/w (not so for white
+  // noise, or a track input acting through a damper). Far above the dynamics the acceleration
+  // tends to M^-1 F(w); its bound summed over the inputs (no cancellation between axle delays)
+  // times w S(w) must fall by more than a factor 3 over a decade (PSD ~ w^-1.5 or faster).
+  const int n = m_.n();
+  const Eigen::PartialPivLU<MatrixXd> lu(mats_.M);
+  auto tail = [&](double w) {
+    const std::vector<cplx> N = gains(s, w);
+    VectorXd bound = VectorXd::Zero(n);
+    std::vector<cplx> zu;
+    for (int k = 0; k < m_.ni(); ++k) {
+      VectorXcd sh = VectorXcd::Zero(m_.ni());
+      sh(k) = in_.shape[static_cast<std::size_t>(k)];
+      bound += lu.solve(forcing(w, sh, N, zu)).cwiseAbs();
+    }
+    return VectorXd(bound.array().square() * (w * in_.spectrum(w, p_)));
+  };
+  const double w1 = 1e3 * scale_frequency();
+  const VectorXd t1 = tail(w1), t2 = tail(10.0 * w1);
+  std::vector<bool> out(static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j) out[static_cast<std::size_t>(j)] = t2(j) <= t1(j) / 3.0;
+  return out;
+}
+
+// what = 0: the unknown sigmas; what = 1: rms of q, q' and element inputs; what = 2: rms of q''.
 VectorXd RandomResponse::integrate(const VectorXd& s, int what) const {
   const int n = m_.n(), ne = static_cast<int>(m_.elements.size());
-  const int size = what == 0 ? static_cast<int>(sig_.size()) : 2 * n + ne;
-  double ws = 1.0;
-  if (!cuts_.empty()) ws = *std::max_element(cuts_.begin(), cuts_.end());
+  const int size = what == 0 ? static_cast<int>(sig_.size()) : what == 1 ? 2 * n + ne : n;
+  const double ws = scale_frequency();
+  const std::vector<bool> bounded = what == 2 ? acceleration_bounded(s) : std::vector<bool>{};
   auto f = [&](double th) -> VectorXd {
     const double c = std::cos(th), w = ws * std::tan(th), jac = ws / (c * c);
     VectorXcd q, z;
@@ -133,9 +170,11 @@ VectorXd RandomResponse::integrate(const VectorXd& s, int what) const {
                                         : sig_[i].of == Sigma::Of::rate ? w * w * a2
                                                                         : std::norm(N[static_cast<std::size_t>(sig_[i].element)] * ze));
       }
-    } else {
+    } else if (what == 1) {
       for (int j = 0; j < n; ++j) out(j) = S * std::norm(q(j)), out(n + j) = S * w * w * std::norm(q(j));
       for (int e = 0; e < ne; ++e) out(2 * n + e) = S * std::norm(z(e));
+    } else {
+      for (int j = 0; j < n; ++j) out(j) = bounded[static_cast<std::size_t>(j)] ? S * std::pow(w, 4) * std::norm(q(j)) : 0.0;
     }
     return out;
   };
@@ -145,8 +184,10 @@ VectorXd RandomResponse::integrate(const VectorXd& s, int what) const {
   o.rel_tol = rel_tol_;
   o.abs_tol = 0.0;
   o.max_intervals = 2000;
-  const VectorXd v = numerics::integrate_pieces<VectorXd>(f, 0.0, 0.5 * pi, cuts, o);
-  return v.cwiseMax(0.0).cwiseSqrt();
+  VectorXd v = numerics::integrate_pieces<VectorXd>(f, 0.0, 0.5 * pi, cuts, o).cwiseMax(0.0).cwiseSqrt();
+  for (std::size_t j = 0; j < bounded.size(); ++j)
+    if (!bounded[j]) v(static_cast<int>(j)) = std::numeric_limits<double>::quiet_NaN();
+  return v;
 }
 
 VectorXd RandomResponse::frequency(const VectorXd& s) const { return integrate(s, 0); }
@@ -243,15 +284,44 @@ RandomResponse::Solution RandomResponse::solve(bool freq, bool substitution, dou
   VectorXd x = frequency(VectorXd()).array().log().matrix();
   for (int i = 0; i < x.size(); ++i)
     if (!std::isfinite(x(i))) x(i) = 0.0;
+  const int k = static_cast<int>(x.size());
+  // A friction element that stays stuck has no finite fixed point: its Gaussian gain grows as its
+  // sigma shrinks, and the sigma it yields stays a fixed fraction of the one assumed. Such a sigma
+  // is held at a floor, far below its start, while computed <= assumed holds there.
+  const VectorXd floor = x.array() + std::log(held_fraction(freq));
+  std::vector<bool> held(static_cast<std::size_t>(k), false);
   auto F = [&](const VectorXd& xx) -> VectorXd {
-    const VectorXd sc = sigmas(xx.array().exp().matrix());
-    return sc.array().log().matrix() - xx;
+    const VectorXd s = xx.array().exp().matrix();
+    if (!(s.allFinite() && s.minCoeff() > 0.0)) return VectorXd::Constant(k, std::numeric_limits<double>::quiet_NaN());
+    return sigmas(s).array().log().matrix() - xx;
   };
-  VectorXd f = F(x);
+  auto residual = [&](const VectorXd& f) {
+    double m = 0.0;
+    for (int i = 0; i < k; ++i) {
+      if (std::isnan(f(i))) return std::numeric_limits<double>::infinity();
+      m = std::max(m, held[static_cast<std::size_t>(i)] ? std::max(f(i), 0.0) : std::fabs(f(i)));
+    }
+    return m;
+  };
+  // Holds the sigmas below their floor, and those whose computed value vanished (no motion at all:
+  // the state-space covariance of a stuck link's relative motion is lost to cancellation).
+  auto hold = [&](VectorXd& xx) {
+    for (int i = 0; i < k; ++i)
+      if (xx(i) < floor(i)) xx(i) = floor(i), held[static_cast<std::size_t>(i)] = true;
+    VectorXd ff = F(xx);
+    bool again = false;
+    for (int i = 0; i < k; ++i)
+      if (ff(i) == -std::numeric_limits<double>::infinity() && !held[static_cast<std::size_t>(i)])
+        xx(i) = floor(i), held[static_cast<std::size_t>(i)] = again = true;
+    return again ? F(xx) : ff;
+  };
+  VectorXd f = hold(x);
   for (r.iterations = 0; r.iterations < max_iter; ++r.iterations) {
-    r.residual = f.lpNorm<Eigen::Infinity>();
+    for (int i = 0; i < k; ++i)  // a held sigma that now yields more than its floor is free again
+      if (held[static_cast<std::size_t>(i)] && f(i) > 0.0) held[static_cast<std::size_t>(i)] = false;
+    r.residual = residual(f);
     if (on_iteration_) on_iteration_(r.iterations, r.residual);
-    if (!f.allFinite()) {
+    if (!std::isfinite(r.residual)) {
       r.why = "a standard deviation became zero or not finite";
       break;
     }
@@ -260,29 +330,55 @@ RandomResponse::Solution RandomResponse::solve(bool freq, bool substitution, dou
       break;
     }
     if (substitution) {
-      x += f;  // the seed's scheme: assume what was computed
-      f = F(x);
+      x += f.cwiseMax(floor - x);  // the seed's scheme: assume what was computed
+      f = hold(x);
       continue;
     }
-    const int k = static_cast<int>(x.size());
-    MatrixXd J(k, k);
-    for (int j = 0; j < k; ++j) {
+    std::vector<int> free;
+    for (int i = 0; i < k; ++i)
+      if (!held[static_cast<std::size_t>(i)]) free.push_back(i);
+    const int nf = static_cast<int>(free.size());
+    MatrixXd J(nf, nf);
+    VectorXd ff(nf);
+    for (int c = 0; c < nf; ++c) {
+      const int j = free[static_cast<std::size_t>(c)];
+      ff(c) = f(j);
       VectorXd xp = x;
-      const double h = 1e-7 * std::max(1.0, std::fabs(x(j)));
+      // Forward differences of integrals known to rel_tol_: a smaller step differences noise.
+      const double h = std::max(1e-7, std::sqrt(rel_tol_)) * std::max(1.0, std::fabs(x(j)));
       xp(j) += h;
-      J.col(j) = (F(xp) - f) / h;
+      const VectorXd fp = F(xp);
+      for (int rr = 0; rr < nf; ++rr) J(rr, c) = (fp(free[static_cast<std::size_t>(rr)]) - f(free[static_cast<std::size_t>(rr)])) / h;
     }
-    const VectorXd dx = -J.fullPivLu().solve(f);
+    // A sigma that yields a fixed fraction (< 1) of itself, whatever it is (d f_i / d x_i = 0), is
+    // a stuck element on its way to zero, which Newton in log sigma would never reach: hold it.
+    bool stuck = false;
+    for (int c = 0; c < nf; ++c)
+      if (ff(c) < -1e-3 && std::fabs(J(c, c)) < 0.05) {
+        const int j = free[static_cast<std::size_t>(c)];
+        x(j) = floor(j), held[static_cast<std::size_t>(j)] = stuck = true;
+      }
+    if (stuck) {
+      f = hold(x);
+      continue;
+    }
+    const VectorXd dfree = -J.fullPivLu().solve(ff);
+    VectorXd dx = VectorXd::Zero(k);
+    for (int c = 0; c < nf; ++c) dx(free[static_cast<std::size_t>(c)]) = dfree(c);
+    const std::vector<bool> held_before = held;
     double t = 1.0;
-    VectorXd xn = x + dx, fn = F(xn);
-    while (!(fn.allFinite() && fn.lpNorm<Eigen::Infinity>() < r.residual) && t > 1e-4) {
-      t *= 0.5;
-      xn = x + t * dx;
-      fn = F(xn);
-    }
+    auto trial = [&](double tt, VectorXd& xn) {
+      held = held_before;
+      xn = x + tt * dx;
+      return hold(xn);
+    };
+    VectorXd xn, fn = trial(t, xn);
+    while (!(residual(fn) < r.residual) && t > 1e-4) fn = trial(t *= 0.5, xn);
     x = xn, f = fn;
   }
   if (!r.converged && r.why.empty()) r.why = "no convergence in " + std::to_string(max_iter) + " iterations";
+  for (int i = 0; i < k; ++i)
+    if (held[static_cast<std::size_t>(i)]) r.held.push_back(static_cast<int>(i));
   r.sigma = x.array().exp().matrix();
   return r;
 }
@@ -290,7 +386,7 @@ RandomResponse::Solution RandomResponse::solve(bool freq, bool substitution, dou
 RandomResponse::Stats RandomResponse::statistics(const VectorXd& s) const {
   const VectorXd v = integrate(s, 1);
   const int n = m_.n(), ne = static_cast<int>(m_.elements.size());
-  return {v.head(n), v.segment(n, n), VectorXd(), v.tail(ne)};
+  return {v.head(n), v.segment(n, n), integrate(s, 2), v.tail(ne)};
 }
 
 MatrixXd RandomResponse::psd(const VectorXd& s, const std::vector<double>& w) const {

@@ -62,14 +62,22 @@ class RandomResponse {
     int iterations = 0;
     double residual = 0.0;  // max |log(computed / assumed)|
     std::string why;
+    std::vector<int> held;  // unknowns held at their floor: a friction element that stays stuck
   };
+  // The floor of a held sigma, as a fraction of its start value. The state-space covariance holds
+  // higher: a stuck link's relative variance is a difference of absolute ones, lost to cancellation
+  // below about 1e-8 of them.
+  static constexpr double held_fraction(bool frequency_domain) { return frequency_domain ? 1e-8 : 1e-4; }
   Solution solve(bool use_frequency_domain, bool substitution = false, double tol = 1e-12, int max_iter = 100) const;
 
   // Statistics of the converged system (frequency domain): rms of each DOF, its rate and
-  // acceleration; rms of each element input; and PSDs (one-sided) on a frequency grid.
+  // acceleration (NaN where the acceleration PSD does not fall fast enough to integrate); rms of
+  // each element input; and PSDs (one-sided) on a frequency grid.
   struct Stats {
     VectorXd rms_q, rms_qdot, rms_qddot, rms_input;
   };
+  // Per DOF: whether its acceleration has a finite rms (its PSD falls faster than 1/w).
+  std::vector<bool> acceleration_bounded(const VectorXd& s) const;
   Stats statistics(const VectorXd& s) const;
   // PSD of each DOF (columns) at the frequencies w.
   MatrixXd psd(const VectorXd& s, const std::vector<double>& w) const;
@@ -79,9 +87,12 @@ class RandomResponse {
  private:
   // Complex response of the DOFs and element inputs to a unit xi at frequency w.
   void transfer(const VectorXd& s, double w, model::VectorXcd& q, model::VectorXcd& z) const;
+  // Generalised force of the inputs with phasors sh at w; zu: each element's input part.
+  model::VectorXcd forcing(double w, const model::VectorXcd& sh, const std::vector<cplx>& N, std::vector<cplx>& zu) const;
   std::vector<cplx> gains(const VectorXd& s, double w) const;  // N_e(jw)
   double aux_rate(const VectorXd& s, int e) const;
   VectorXd integrate(const VectorXd& s, int what) const;  // frequency-domain moments
+  double scale_frequency() const;  // the highest peak frequency: the scale of the w = ws tan(th) map
   const model::Model& m_;
   RandomInput in_;
   Hysteresis hyst_;
