@@ -1,6 +1,7 @@
 #include "dfcont/io/svg_plot.hpp"
 
 #include <algorithm>
+#include <numeric>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -391,7 +392,11 @@ std::string SvgPlot::str() const {
       o += "<line class=\"reference\" x1=\"" + num(px) + "\" y1=\"" + num(top(p)) + "\" x2=\"" + num(px) + "\" y2=\"" +
            num(top(p) + ph) + "\" stroke=\"#555555\" stroke-width=\"1\" stroke-dasharray=\"2,3\"/>\n";
     }
-    for (std::size_t k = 0; k < series_.size(); ++k) {
+    // Dashed (unstable) lines first: a solid line that runs along one stays visible on top.
+    std::vector<std::size_t> order(series_.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::stable_partition(order.begin(), order.end(), [&](std::size_t k) { return series_[k].dashed; });
+    for (std::size_t k : order) {
       const Series& s = series_[k];
       if (panel_of(s.panel) != p) continue;
       for (const auto& line : lines[k]) {
