@@ -81,6 +81,17 @@ TEST(Random, DelaysKeepVariancesAndNeedTheFrequencyDomain) {
   EXPECT_TRUE(test::near_rel(r.stats.rms_q(1), r.stats.rms_q(0), 1e-9));
 }
 
+TEST(Random, AnUnstableFixedPointIsNoStationaryResponse) {
+  // The softening Duffing oscillator x'' + 0.1 x' + x - 0.1 x^3 = w under noise of intensity 1:
+  // a stable fixed point needs k_eq sigma^2 = Q/(2c) = 5 with k_eq = 1 - 0.3 sigma^2 > 0, at most
+  // 1/1.2 (sigma^2 = 1/0.6); the frequency integrals, blind to the sign of k_eq, still have a fixed
+  // point, where the linearized system diverges statically. It is refused, not written.
+  EXPECT_TRUE(test::throws_with([] {
+    auto c = load("random_duffing.ini", {"beta=-0.1", "Q=1"});
+    analysis::random_response(c.model, *c.random);
+  }, {"unstable", "no stationary response"}));
+}
+
 TEST(Random, BadInput) {
   EXPECT_TRUE(test::throws_with([] { load("wheelset_random.ini", {"w0=0"}); }, {"random.w0", "stationary"}));
   EXPECT_TRUE(test::throws_with([] { load("wheelset_random.ini", {"class=7"}); }, {"class 7"}));

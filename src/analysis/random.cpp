@@ -6,6 +6,7 @@
 #include <cctype>
 #include <memory>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <iostream>
 
@@ -100,6 +101,9 @@ void report_iterations(problems::RandomResponse& rr, const std::string& label, b
     bar->step(std::clamp(static_cast<int>(100 * f), 0, 99), "iteration " + std::to_string(it) + ", residual " + r);
   });
 }
+std::string eigenvalue_text(std::complex<double> e) {
+  return fmt(e.real()) + (e.imag() >= 0 ? " + " : " - ") + fmt(std::fabs(e.imag())) + "j";
+}
 // The unknowns held at their floor, for the summary's note and the log.
 std::string held_note(const RandomResult& res, const problems::RandomResponse::Solution& s, bool frequency_domain) {
   if (s.held.empty()) return "";
@@ -117,9 +121,8 @@ RandomResult random_response(const model::Model& m, const RandomOptions& o) {
   const auto ev = model::eigenvalues(model::state_matrix(m.at(m.parameter_value()), 0.0, model::linear_gains(m)));
   if (!(ev.front().real() < 0.0))
     throw Error("random response of model '" + m.name() + "': the linear model at " + m.parameter() + " = " +
-                fmt(m.parameter_value()) + " is not asymptotically stable (eigenvalue " + fmt(ev.front().real()) +
-                (ev.front().imag() >= 0 ? " + " : " - ") + fmt(std::fabs(ev.front().imag())) +
-                "j): a stationary random response needs damping");
+                fmt(m.parameter_value()) + " is not asymptotically stable (eigenvalue " + eigenvalue_text(ev.front()) +
+                "): a stationary random response needs damping");
   RandomResult r;
   problems::RandomResponse rr(m, o.input, o.hysteresis);
   rr.set_rel_tol(o.rel_tol);
@@ -143,6 +146,9 @@ RandomResult random_response(const model::Model& m, const RandomOptions& o) {
   if (!r.frequency.converged)
     throw Error("random response of model '" + m.name() + "': the frequency-domain fixed point did not converge (" +
                 r.frequency.why + ")");
+  if (const auto at = rr.unstable_mode(r.frequency.sigma))
+    throw Error("random response of model '" + m.name() + "': at the fixed point the statistically linearized system is "
+                "unstable (eigenvalue " + eigenvalue_text(*at) + "): it has no stationary response");
   if (!o.quiet && !r.frequency.held.empty()) std::cerr << "random: " << held_note(r, r.frequency, true) << "\n";
   r.stats = rr.statistics(r.frequency.sigma);
   for (int i = 0; i < o.psd_points; ++i)
@@ -203,7 +209,14 @@ class RandomFixedPoint : public core::Problem {
     F = rr.frequency(s).array().log().matrix() - x.head(k_);
   }
   std::string invalid(const Eigen::VectorXd& x) const override {
-    return x(k_) > 0.0 ? std::string() : m_.parameter() + " reached zero";
+    if (!(x(k_) > 0.0)) return m_.parameter() + " reached zero";
+    model::Model m = m_;
+    m.set_parameter_value(x(k_));
+    const problems::RandomResponse rr(m, o_.input, o_.hysteresis);
+    const auto at = rr.unstable_mode(x.head(k_).array().exp().matrix());
+    return !at ? std::string()
+               : "the statistically linearized system became unstable at " + m_.parameter() + " = " + fmt(x(k_)) +
+                     " (eigenvalue " + eigenvalue_text(*at) + "): no stationary response past it";
   }
   // log sigmas are O(1) already; the parameter is measured relative to its case value.
   Eigen::VectorXd scale() const override {

@@ -192,19 +192,18 @@ VectorXd RandomResponse::integrate(const VectorXd& s, int what) const {
 
 VectorXd RandomResponse::frequency(const VectorXd& s) const { return integrate(s, 0); }
 
-VectorXd RandomResponse::lyapunov(const VectorXd& s) const {
-  if (!delay_free())
-    throw Error("random response: the state-space (Lyapunov) solver needs delay-free inputs; "
-                "use the frequency-domain solver for axle delays");
-  if (in_.kind == RandomInput::Kind::spatial)
-    throw Error("random response: the state-space (Lyapunov) solver needs white noise or the first-order "
-                "track filter; a tabulated spatial spectrum uses the frequency-domain solver");
+RandomResponse::StateSpace RandomResponse::state_space(const VectorXd& s, bool inputs) const {
   const int n = m_.n(), ne = static_cast<int>(m_.elements.size());
-  const bool track = in_.kind == RandomInput::Kind::track;
+  const bool track = inputs && in_.kind == RandomInput::Kind::track;
   const int ix = 2 * n, im = 2 * n + (track ? 1 : 0), N = im + static_cast<int>(aux_.size());
-  const VectorXd sh = Eigen::Map<const VectorXd>(in_.shape.data(), m_.ni());
-  MatrixXd A = MatrixXd::Zero(N, N), Fm = MatrixXd::Zero(n, N);
-  VectorXd G = VectorXd::Zero(N), Fg = VectorXd::Zero(n);
+  const VectorXd sh = inputs ? VectorXd(Eigen::Map<const VectorXd>(in_.shape.data(), m_.ni())) : VectorXd::Zero(m_.ni());
+  StateSpace ss;
+  MatrixXd& A = ss.A;
+  VectorXd& G = ss.G;
+  A = MatrixXd::Zero(N, N), G = VectorXd::Zero(N);
+  MatrixXd Fm = MatrixXd::Zero(n, N);
+  VectorXd Fg = VectorXd::Zero(n);
+  ss.aux0 = im;
   A.block(0, n, n, n).setIdentity();
   Fm.leftCols(n) = -mats_.K;
   Fm.middleCols(n, n) = -mats_.C;
@@ -219,7 +218,9 @@ VectorXd RandomResponse::lyapunov(const VectorXd& s) const {
     Fg += bu;
   }
   int k_aux = 0;
-  std::vector<Eigen::RowVectorXd> zrow(static_cast<std::size_t>(ne)), zdrow(static_cast<std::size_t>(ne));
+  auto& zrow = ss.z;
+  auto& zdrow = ss.zd;
+  zrow.resize(static_cast<std::size_t>(ne)), zdrow.resize(static_cast<std::size_t>(ne));
   for (int e = 0; e < ne; ++e) {
     const auto ue = static_cast<std::size_t>(e);
     Eigen::RowVectorXd az = Eigen::RowVectorXd::Zero(N), azd = Eigen::RowVectorXd::Zero(N);
@@ -252,6 +253,32 @@ VectorXd RandomResponse::lyapunov(const VectorXd& s) const {
   Eigen::PartialPivLU<MatrixXd> lu(mats_.M);
   A.block(n, 0, n, N) = lu.solve(Fm);
   G.segment(n, n) = lu.solve(Fg);
+  return ss;
+}
+
+std::optional<cplx> RandomResponse::unstable_mode(const VectorXd& s) const {
+  const MatrixXd A = state_space(s, false).A;
+  const cplx e = model::eigenvalues(A).front();
+  // Eigenvalues are known to about eps ||A||, which held (stuck) elements make large: their slow
+  // relaxation modes, -k/c, land on either side of zero.
+  const double resolution = 64 * std::numeric_limits<double>::epsilon() * A.cwiseAbs().colwise().sum().maxCoeff();
+  return e.real() > resolution ? std::optional<cplx>(e) : std::nullopt;
+}
+
+VectorXd RandomResponse::lyapunov(const VectorXd& s) const {
+  if (!delay_free())
+    throw Error("random response: the state-space (Lyapunov) solver needs delay-free inputs; "
+                "use the frequency-domain solver for axle delays");
+  if (in_.kind == RandomInput::Kind::spatial)
+    throw Error("random response: the state-space (Lyapunov) solver needs white noise or the first-order "
+                "track filter; a tabulated spatial spectrum uses the frequency-domain solver");
+  const StateSpace ss = state_space(s, true);
+  const MatrixXd& A = ss.A;
+  const VectorXd& G = ss.G;
+  const auto& zrow = ss.z;
+  const auto& zdrow = ss.zd;
+  const int N = static_cast<int>(A.rows()), im = ss.aux0;
+  const bool track = in_.kind == RandomInput::Kind::track;
   const double Q = track ? pi * in_.K * p_ : in_.Q;
   // A P + P A^T = -Q G G^T by Kronecker products (small systems).
   const MatrixXd I = MatrixXd::Identity(N, N);
@@ -262,7 +289,6 @@ VectorXd RandomResponse::lyapunov(const VectorXd& s) const {
   const VectorXd p = L.partialPivLu().solve(Eigen::Map<const VectorXd>(R.data(), N * N));
   const MatrixXd P = Eigen::Map<const MatrixXd>(p.data(), N, N);
   VectorXd out(static_cast<int>(sig_.size()));
-  k_aux = 0;
   for (std::size_t i = 0; i < sig_.size(); ++i) {
     const auto e = static_cast<std::size_t>(sig_[i].element);
     double v = 0.0;

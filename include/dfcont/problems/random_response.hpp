@@ -11,6 +11,7 @@
 // through xi' = -w0 xi + w (the seed prints +w0, an unstable filter).
 #include <complex>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -82,6 +83,10 @@ class RandomResponse {
   // PSD of each DOF (columns) at the frequencies w.
   MatrixXd psd(const VectorXd& s, const std::vector<double>& w) const;
   bool delay_free() const;
+  // An eigenvalue of the equivalent linear system at sigmas s in the right half plane, if any
+  // (beyond rounding): such a fixed point is no stationary response, yet its frequency
+  // integrals converge.
+  std::optional<cplx> unstable_mode(const VectorXd& s) const;
   double parameter() const { return mats_.M.size() ? p_ : 0.0; }
 
  private:
@@ -92,6 +97,15 @@ class RandomResponse {
   std::vector<cplx> gains(const VectorXd& s, double w) const;  // N_e(jw)
   double aux_rate(const VectorXd& s, int e) const;
   VectorXd integrate(const VectorXd& s, int what) const;  // frequency-domain moments
+  // First-order form in (q, q', the track filter's state when inputs and the input is track, the
+  // auxiliary moments from aux0), with each element's input and rate rows in those states.
+  struct StateSpace {
+    MatrixXd A;
+    VectorXd G;  // where the white noise enters
+    std::vector<Eigen::RowVectorXd> z, zd;
+    int aux0 = 0;
+  };
+  StateSpace state_space(const VectorXd& s, bool inputs) const;
   double scale_frequency() const;  // the highest peak frequency: the scale of the w = ws tan(th) map
   const model::Model& m_;
   RandomInput in_;
