@@ -255,3 +255,23 @@ TEST(Random, StuckFrictionIsHeldAndTheLinkActsRigid) {
   for (int i = 0; i < 2; ++i) EXPECT_TRUE(test::near_rel(slips.frequency.sigma(i), slips.lyapunov.sigma(i), 1e-6));
   EXPECT_LT(slips.stats.rms_q(1), 0.99 * slips.stats.rms_q(0));
 }
+
+#include "dfcont/problems/random_response.hpp"
+
+TEST(Random, AStartWithTheFrictionStuckReachesTheSameFixedPoint) {
+  // The light freight car with Table 2-3 friction on class-4 track (integrals to 1e-6): from the
+  // friction-free linear model (the usual start) and from every friction element stuck (the start
+  // used when that linear model is unstable, as for the loaded car), the same sigmas to 1e-5.
+  auto c = load("freight_car_light.ini", {"friction=1", "viscous=0", "random.rel_tol=1e-6"});
+  problems::RandomResponse rr(c.model, c.random->input, c.random->hysteresis);
+  rr.set_rel_tol(1e-6);
+  const auto usual = rr.solve(true, false, 1e-5);
+  rr.set_stuck_start(true);
+  const auto stuck = rr.solve(true, false, 1e-5);
+  ASSERT_TRUE(usual.converged && stuck.converged) << usual.why << stuck.why;
+  EXPECT_EQ(usual.held, stuck.held);
+  for (int i = 0; i < usual.sigma.size(); ++i) {
+    if (std::find(usual.held.begin(), usual.held.end(), i) != usual.held.end()) continue;  // floors differ
+    EXPECT_TRUE(test::near_rel(usual.sigma(i), stuck.sigma(i), 1e-5)) << rr.unknowns()[static_cast<std::size_t>(i)].label;
+  }
+}

@@ -122,13 +122,13 @@ TEST(Readme, FreightCarTable) {
 TEST(Readme, FreightCarRandomTable) {
   // Table 7-1 rows: the light car on class 4, 5, 6 alignment at 50 ft/s, with Table 2-3 friction
   // and with the shipped viscous damping (integrals to 1e-6: the three digits quoted hold).
-  auto row = [](const std::vector<std::string>& sets) {
+  auto row = [](const std::vector<std::string>& sets, const char* file = "freight_car_light.ini") {
     std::vector<double> acc, z1, z2;
     for (const char* cls : {"4", "5", "6"}) {
       std::vector<std::string> s = sets;
       s.push_back(std::string("class=") + cls);
       s.push_back("random.rel_tol=1e-6");
-      auto c = analysis::load_case(case_path("freight_car_light.ini"), s);
+      auto c = analysis::load_case(case_path(file), s);
       c.random->quiet = true;
       const auto r = analysis::random_response(c.model, *c.random);
       const auto& d = c.model.dofs();
@@ -151,4 +151,8 @@ TEST(Readme, FreightCarRandomTable) {
   EXPECT_TRUE(quoted(format("ratios, %.2f and %.2f,", f[1][0] / f[1][1], f[1][1] / f[1][2])));
   EXPECT_TRUE(quoted(format("friction %.3f, %.3f, %.3f in; viscous %.3f, %.3f, %.3f in | the seed's second", f[2][0],
                             f[2][1], f[2][2], v[2][0], v[2][1], v[2][2])));
+  // The loaded car with friction (its start with the friction stuck).
+  const auto l = row({"friction=1", "viscous=0"}, "freight_car_loaded.ini");
+  EXPECT_TRUE(quoted(format("| not stated | %.3f, %.3f, %.3f g; Z1 %.3f, %.3f, %.3f in; Z2 %.3f, %.3f, %.3f in |", l[0][0],
+                            l[0][1], l[0][2], l[1][0], l[1][1], l[1][2], l[2][0], l[2][1], l[2][2])));
 }

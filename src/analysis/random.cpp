@@ -119,13 +119,20 @@ RandomResult random_response(const model::Model& m, const RandomOptions& o) {
   // The fixed point starts from the small-amplitude linear model; an undamped or unstable one
   // has no stationary response, and the frequency integrals would only find that out slowly.
   const auto ev = model::eigenvalues(model::state_matrix(m.at(m.parameter_value()), 0.0, model::linear_gains(m)));
-  if (!(ev.front().real() < 0.0))
+  const bool friction = std::any_of(m.elements.begin(), m.elements.end(),
+                                    [](const auto& e) { return e.element->coulomb_level() > 0.0; });
+  const bool stuck_start = !(ev.front().real() < 0.0) && friction;
+  if (stuck_start && !o.quiet)
+    std::cerr << "random: the friction-free linear model is not asymptotically stable (eigenvalue "
+              << eigenvalue_text(ev.front()) << "): the fixed point starts with the friction stuck\n";
+  if (!(ev.front().real() < 0.0) && !friction)
     throw Error("random response of model '" + m.name() + "': the linear model at " + m.parameter() + " = " +
                 fmt(m.parameter_value()) + " is not asymptotically stable (eigenvalue " + eigenvalue_text(ev.front()) +
                 "): a stationary random response needs damping");
   RandomResult r;
   problems::RandomResponse rr(m, o.input, o.hysteresis);
   rr.set_rel_tol(o.rel_tol);
+  rr.set_stuck_start(stuck_start);
   r.unknowns = rr.unknowns();
   // Substitution contracts slowly (factor ~0.9 for the Duffing case): give it room.
   const int max_iter = o.substitution ? 2000 : 100;

@@ -311,11 +311,19 @@ RandomResponse::Solution RandomResponse::solve(bool freq, bool substitution, dou
   for (int i = 0; i < x.size(); ++i)
     if (!std::isfinite(x(i))) x(i) = 0.0;
   const int k = static_cast<int>(x.size());
+  // At most a factor e^kMaxLogStep on any sigma per step: far from the fixed point the local
+  // model in log sigma can point anywhere (a start with the friction stuck).
+  constexpr double kMaxLogStep = 3.0;
   // A friction element that stays stuck has no finite fixed point: its Gaussian gain grows as its
   // sigma shrinks, and the sigma it yields stays a fixed fraction of the one assumed. Such a sigma
   // is held at a floor, far below its start, while computed <= assumed holds there.
   const VectorXd floor = x.array() + std::log(held_fraction(freq));
   std::vector<bool> held(static_cast<std::size_t>(k), false);
+  if (stuck_start_)  // every friction element starts stuck: its rate sigma at the floor
+    for (int i = 0; i < k; ++i)
+      if (sig_[static_cast<std::size_t>(i)].of == Sigma::Of::rate &&
+          m_.elements[static_cast<std::size_t>(sig_[static_cast<std::size_t>(i)].element)].element->coulomb_level() > 0.0)
+        x(i) = floor(i), held[static_cast<std::size_t>(i)] = true;
   auto F = [&](const VectorXd& xx) -> VectorXd {
     const VectorXd s = xx.array().exp().matrix();
     if (!(s.allFinite() && s.minCoeff() > 0.0)) return VectorXd::Constant(k, std::numeric_limits<double>::quiet_NaN());
@@ -341,6 +349,11 @@ RandomResponse::Solution RandomResponse::solve(bool freq, bool substitution, dou
         xx(i) = floor(i), held[static_cast<std::size_t>(i)] = again = true;
     return again ? F(xx) : ff;
   };
+  if (stuck_start_) {  // the other sigmas from the model with the friction stuck, not the unstable linear one
+    const VectorXd f0 = F(x);
+    for (int i = 0; i < k; ++i)
+      if (!held[static_cast<std::size_t>(i)] && std::isfinite(f0(i))) x(i) += f0(i);
+  }
   VectorXd f = hold(x);
   for (r.iterations = 0; r.iterations < max_iter; ++r.iterations) {
     for (int i = 0; i < k; ++i)  // a held sigma that now yields more than its floor is free again
@@ -388,9 +401,19 @@ RandomResponse::Solution RandomResponse::solve(bool freq, bool substitution, dou
       f = hold(x);
       continue;
     }
+    // One that yields a fixed multiple (> 1) of itself is slipping far more than assumed (a start
+    // with the friction stuck): Newton in log sigma cannot see how far; substitution moves it there.
+    bool slipping = false;
+    for (int c = 0; c < nf; ++c) slipping = slipping || (ff(c) > 1e-3 && std::fabs(J(c, c)) < 0.05);
+    if (slipping) {
+      for (int i : free) x(i) += std::clamp(f(i), -kMaxLogStep, kMaxLogStep);
+      f = hold(x);
+      continue;
+    }
     const VectorXd dfree = -J.fullPivLu().solve(ff);
     VectorXd dx = VectorXd::Zero(k);
     for (int c = 0; c < nf; ++c) dx(free[static_cast<std::size_t>(c)]) = dfree(c);
+    if (const double big = dx.lpNorm<Eigen::Infinity>(); big > kMaxLogStep) dx *= kMaxLogStep / big;
     const std::vector<bool> held_before = held;
     double t = 1.0;
     auto trial = [&](double tt, VectorXd& xn) {
@@ -400,6 +423,14 @@ RandomResponse::Solution RandomResponse::solve(bool freq, bool substitution, dou
     };
     VectorXd xn, fn = trial(t, xn);
     while (!(residual(fn) < r.residual) && t > 1e-4) fn = trial(t *= 0.5, xn);
+    if (!(residual(fn) < r.residual)) {
+      // Newton's direction is no use this far out: one step of the seed's substitution instead,
+      // which moves every free sigma to the value it yields (at most by e^kMaxLogStep).
+      held = held_before;
+      xn = x;
+      for (int i : free) xn(i) += std::clamp(f(i), -kMaxLogStep, kMaxLogStep);
+      fn = hold(xn);
+    }
     x = xn, f = fn;
   }
   if (!r.converged && r.why.empty()) r.why = "no convergence in " + std::to_string(max_iter) + " iterations";

@@ -50,6 +50,9 @@ class RandomResponse {
   const std::vector<Sigma>& unknowns() const { return sig_; }
   // Relative tolerance of the frequency-domain integrals (default 1e-12).
   void set_rel_tol(double t) { rel_tol_ = t; }
+  // Start with every friction element stuck (for a model whose friction-free linear form has no
+  // stationary response) instead of from that linear form.
+  void set_stuck_start(bool b) { stuck_start_ = b; }
   // Called after each residual evaluation of solve(): iteration (0 first) and residual (inf-norm).
   void set_on_iteration(std::function<void(int, double)> f) { on_iteration_ = std::move(f); }
   // The sigmas the linearized system produces when its DFs are taken at `s`.
@@ -111,6 +114,7 @@ class RandomResponse {
   RandomInput in_;
   Hysteresis hyst_;
   double rel_tol_ = 1e-12;
+  bool stuck_start_ = false;
   std::function<void(int, double)> on_iteration_;
   double p_;
   model::Matrices mats_;
