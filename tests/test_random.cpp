@@ -1,6 +1,7 @@
 // Statistical linearization (issue 6): closed forms of the seed's Duffing example, the two
 // solvers against each other, delays, and the exact Fokker-Planck variance by quadrature.
 #include <cmath>
+#include <complex>
 #include <numbers>
 
 #include "dfcont/analysis/case.hpp"
@@ -274,4 +275,25 @@ TEST(Random, AStartWithTheFrictionStuckReachesTheSameFixedPoint) {
     if (std::find(usual.held.begin(), usual.held.end(), i) != usual.held.end()) continue;  // floors differ
     EXPECT_TRUE(test::near_rel(usual.sigma(i), stuck.sigma(i), 1e-5)) << rr.unknowns()[static_cast<std::size_t>(i)].label;
   }
+}
+
+TEST(Random, BandRmsMatchesTheTransferFunction) {
+  // rms_band = 2, 10 rad/s on 2 x'' + 0.5 x' + 100 x = 100 u, class-4 track: the band's rms of x
+  // and x'' against the test's own quadrature of |H|^2 S, H = 100/(100 - 2 w^2 + 0.5 j w),
+  // S = 9.9e-5/(1 + w^2); the full-band figures are unchanged by the option.
+  io::CaseConfig cfg("", track_matrix({"matrix.dofs=x", "matrix.M=2", "matrix.C=0.5", "matrix.K=100",
+                                       "matrix.inputs=u", "matrix.B=100", "element.s.kind=cubic", "element.s.c=1",
+                                       "element.s.b=1", "element.s.beta=0", "random.rms_band=2, 10"}));
+  auto m = models::build_model(cfg);
+  auto o = analysis::RandomOptions::read(cfg, m);
+  cfg.finish();
+  const auto r = analysis::random_response(m, o);
+  ASSERT_TRUE(r.band.has_value());
+  auto psd = [](double w) { return std::norm(100.0 / std::complex<double>(100 - 2 * w * w, 0.5 * w)) * 9.9e-5 / (1 + w * w); };
+  const double vx = numerics::integrate<double>(psd, 2.0, 10.0);
+  const double va = numerics::integrate<double>([&](double w) { return std::pow(w, 4) * psd(w); }, 2.0, 10.0);
+  EXPECT_TRUE(test::near_rel(r.band->rms_q(0), std::sqrt(vx), 1e-9));
+  EXPECT_TRUE(test::near_rel(r.band->rms_qddot(0), std::sqrt(va), 1e-9));
+  EXPECT_TRUE(test::near_rel(r.stats.rms_qddot(0), TrackOscillator(2.0, 0.5, 100.0, 100.0).rms_acc(), 1e-9));
+  EXPECT_TRUE(test::throws_with([] { load("wheelset_random.ini", {"rms_band=3"}); }, {"random.rms_band", "lo, hi"}));
 }

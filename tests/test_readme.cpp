@@ -144,8 +144,17 @@ TEST(Readme, FreightCarRandomTable) {
     return std::vector<std::vector<double>>{acc, z1, z2};
   };
   const auto f = row({"friction=1", "viscous=0"}), v = row({});
-  EXPECT_TRUE(quoted(format("`--set friction=1 --set viscous=0`): %.3f, %.3f, %.3f g; viscous damping as shipped: %.3f, %.3f, %.3f g",
-                            f[0][0], f[0][1], f[0][2], v[0][0], v[0][1], v[0][2])));
+  EXPECT_TRUE(quoted(format("`--set friction=1 --set viscous=0`): %.3f, %.3f, %.3f g (class 4", f[0][0], f[0][1], f[0][2])));
+  EXPECT_TRUE(quoted(format("viscous damping as shipped: %.3f, %.3f, %.3f g", v[0][0], v[0][1], v[0][2])));
+  {
+    auto c = analysis::load_case(case_path("freight_car_light.ini"),
+                                 {"friction=1", "viscous=0", "class=4", "random.rel_tol=1e-6", "rms_band=0.5, 100"});
+    c.random->quiet = true;
+    const auto r = analysis::random_response(c.model, *c.random);
+    const auto& d = c.model.dofs();
+    const int yc = static_cast<int>(std::find(d.begin(), d.end(), "y_C") - d.begin());
+    EXPECT_TRUE(quoted(format("`--set rms_band=0.5,100`: %.3f g)", r.band->rms_qddot(yc) / 32.2)));
+  }
   EXPECT_TRUE(quoted(format("friction %.3f, %.3f, %.3f in; viscous %.3f, %.3f, %.3f in | as above", f[1][0], f[1][1],
                             f[1][2], v[1][0], v[1][1], v[1][2])));
   EXPECT_TRUE(quoted(format("ratios, %.2f and %.2f,", f[1][0] / f[1][1], f[1][1] / f[1][2])));

@@ -65,6 +65,7 @@ const std::map<std::string, Doc>& docs() {
       {"random.solver", {"-", "newton | substitution (the seed's iteration)"}},
       {"random.psd_w_min", {"rad/s", "lowest frequency of the PSD table"}},
       {"random.psd_w_max", {"rad/s", "highest frequency of the PSD table"}},
+      {"random.rms_band", {"rad/s", "lo, hi: also the rms over this band (band_rms_...)"}},
       {"random.psd_points", {"-", "points of the PSD table"}},
       {"random.rel_tol", {"-", "relative tolerance of the frequency-domain integrals"}},
       {"random.input_units", {"-", "unit of the input, for the outputs"}},

@@ -65,6 +65,7 @@ RandomOptions RandomOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   o.psd_w_max = cfg.num(k + "psd_w_max", o.psd_w_max);
   o.psd_points = cfg.integer(k + "psd_points", o.psd_points);
   o.rel_tol = cfg.num(k + "rel_tol", o.rel_tol);
+  o.rms_band = cfg.list(k + "rms_band", std::vector<double>{});
   o.input_units = cfg.text(k + "input_units", o.input_units);
   o.mc_samples = cfg.integer(k + "mc_samples", o.mc_samples);
   o.mc_duration = cfg.num(k + "mc_duration", o.mc_duration);
@@ -79,6 +80,11 @@ RandomOptions RandomOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   need(static_cast<int>(o.input.shape.size()) == m.ni(), "shape", double(o.input.shape.size()), "entries: one per input");
   need(o.psd_w_min > 0 && o.psd_w_max > o.psd_w_min, "psd_w_max", o.psd_w_max, "must exceed psd_w_min > 0");
   need(o.psd_points >= 2, "psd_points", o.psd_points, "must be >= 2");
+  if (!o.rms_band.empty()) {
+    need(o.rms_band.size() == 2, "rms_band", double(o.rms_band.size()), "entries: give lo, hi in rad/s");
+    need(o.rms_band[0] >= 0 && o.rms_band[1] > o.rms_band[0] && std::isfinite(o.rms_band[1]), "rms_band", o.rms_band[1],
+         "must be a finite hi above lo >= 0 (rad/s)");
+  }
   need(o.rel_tol >= 1e-14 && o.rel_tol <= 1e-3, "rel_tol", o.rel_tol, "must be in [1e-14, 1e-3]");
   need(o.mc_samples >= 2, "mc_samples", o.mc_samples, "must be >= 2");
   need(o.mc_duration > 0, "mc_duration", o.mc_duration, "must be > 0");
@@ -158,6 +164,7 @@ RandomResult random_response(const model::Model& m, const RandomOptions& o) {
                 "unstable (eigenvalue " + eigenvalue_text(*at) + "): it has no stationary response");
   if (!o.quiet && !r.frequency.held.empty()) std::cerr << "random: " << held_note(r, r.frequency, true) << "\n";
   r.stats = rr.statistics(r.frequency.sigma);
+  if (!o.rms_band.empty()) r.band = rr.statistics(r.frequency.sigma, o.rms_band[0], o.rms_band[1]);
   for (int i = 0; i < o.psd_points; ++i)
     r.psd_w.push_back(o.psd_w_min * std::pow(o.psd_w_max / o.psd_w_min, double(i) / (o.psd_points - 1)));
   r.psd = rr.psd(r.frequency.sigma, r.psd_w);
@@ -296,6 +303,30 @@ std::string identifier(const std::string& label) {
 }
 }  // namespace
 
+namespace {
+// rms of every DOF, its rate and acceleration, and every element input, as results named
+// PREFIX<dof>[_dot|_ddot] and PREFIXinput_<element>.
+void write_rms(core::BranchRecord& r, const model::Model& m, const problems::RandomResponse::Stats& st,
+               const std::string& prefix, const std::string& note) {
+  for (int i = 0; i < m.n(); ++i) {
+    const std::string& u = m.dof_unit(i);
+    const std::string name = prefix + m.dofs()[static_cast<std::size_t>(i)];
+    r.set(name, st.rms_q(i), u, note);
+    r.set(name + "_dot", st.rms_qdot(i), u.empty() ? "1/s" : u + "/s", note);
+    const double a = st.rms_qddot(i);
+    const std::string ua = u.empty() ? "1/s^2" : u + "/s^2";
+    if (std::isfinite(a))
+      r.set(name + "_ddot", a, ua, note);
+    else
+      r.set(name + "_ddot", std::nullopt, ua,
+            "unbounded: the acceleration PSD falls no faster than 1/w (white noise, or an input through a damper)");
+  }
+  for (std::size_t e = 0; e < m.elements.size(); ++e)
+    r.set(prefix + "input_" + m.elements[e].element->name(), st.rms_input(static_cast<int>(e)), input_unit(m, m.elements[e]),
+          note);
+}
+}  // namespace
+
 core::BranchRecord random_record(const model::Model& m, const RandomOptions& o, const RandomResult& res) {
   core::BranchRecord r;
   r.analysis = "random";
@@ -336,20 +367,9 @@ core::BranchRecord random_record(const model::Model& m, const RandomOptions& o, 
   };
   solution("frequency_domain", res.frequency, true);
   solution("lyapunov", res.lyapunov, res.lyapunov_run);
-  for (int i = 0; i < m.n(); ++i) {
-    const std::string& u = m.dof_unit(i);
-    r.set("rms_" + m.dofs()[static_cast<std::size_t>(i)], res.stats.rms_q(i), u);
-    r.set("rms_" + m.dofs()[static_cast<std::size_t>(i)] + "_dot", res.stats.rms_qdot(i), u.empty() ? "1/s" : u + "/s");
-    const double a = res.stats.rms_qddot(i);
-    const std::string ua = u.empty() ? "1/s^2" : u + "/s^2";
-    if (std::isfinite(a))
-      r.set("rms_" + m.dofs()[static_cast<std::size_t>(i)] + "_ddot", a, ua);
-    else
-      r.set("rms_" + m.dofs()[static_cast<std::size_t>(i)] + "_ddot", std::nullopt, ua,
-            "unbounded: the acceleration PSD falls no faster than 1/w (white noise, or an input through a damper)");
-  }
-  for (std::size_t e = 0; e < m.elements.size(); ++e)
-    r.set("rms_input_" + m.elements[e].element->name(), res.stats.rms_input(static_cast<int>(e)), input_unit(m, m.elements[e]));
+  write_rms(r, m, res.stats, "rms_", "");
+  if (res.band)
+    write_rms(r, m, *res.band, "band_rms_", "over " + fmt(o.rms_band[0]) + " to " + fmt(o.rms_band[1]) + " rad/s");
   r.set("input_units", std::nullopt, "", o.input_units);
   return r;
 }

@@ -150,11 +150,12 @@ std::vector<bool> RandomResponse::acceleration_bounded(const VectorXd& s) const 
 }
 
 // what = 0: the unknown sigmas; what = 1: rms of q, q' and element inputs; what = 2: rms of q''.
-VectorXd RandomResponse::integrate(const VectorXd& s, int what) const {
+VectorXd RandomResponse::integrate(const VectorXd& s, int what, double w_lo, double w_hi) const {
   const int n = m_.n(), ne = static_cast<int>(m_.elements.size());
   const int size = what == 0 ? static_cast<int>(sig_.size()) : what == 1 ? 2 * n + ne : n;
   const double ws = scale_frequency();
-  const std::vector<bool> bounded = what == 2 ? acceleration_bounded(s) : std::vector<bool>{};
+  const std::vector<bool> bounded =
+      what == 2 && std::isinf(w_hi) ? acceleration_bounded(s) : std::vector<bool>(static_cast<std::size_t>(n), true);
   auto f = [&](double th) -> VectorXd {
     const double c = std::cos(th), w = ws * std::tan(th), jac = ws / (c * c);
     VectorXcd q, z;
@@ -184,9 +185,11 @@ VectorXd RandomResponse::integrate(const VectorXd& s, int what) const {
   o.rel_tol = rel_tol_;
   o.abs_tol = 0.0;
   o.max_intervals = 2000;
-  VectorXd v = numerics::integrate_pieces<VectorXd>(f, 0.0, 0.5 * pi, cuts, o).cwiseMax(0.0).cwiseSqrt();
-  for (std::size_t j = 0; j < bounded.size(); ++j)
-    if (!bounded[j]) v(static_cast<int>(j)) = std::numeric_limits<double>::quiet_NaN();
+  const double th_hi = std::isinf(w_hi) ? 0.5 * pi : std::atan(w_hi / ws);
+  VectorXd v = numerics::integrate_pieces<VectorXd>(f, std::atan(w_lo / ws), th_hi, cuts, o).cwiseMax(0.0).cwiseSqrt();
+  if (what == 2)
+    for (std::size_t j = 0; j < bounded.size(); ++j)
+      if (!bounded[j]) v(static_cast<int>(j)) = std::numeric_limits<double>::quiet_NaN();
   return v;
 }
 
@@ -404,7 +407,7 @@ RandomResponse::Solution RandomResponse::solve(bool freq, bool substitution, dou
     // One that yields a fixed multiple (> 1) of itself is slipping far more than assumed (a start
     // with the friction stuck): Newton in log sigma cannot see how far; substitution moves it there.
     bool slipping = false;
-    for (int c = 0; c < nf; ++c) slipping = slipping || (ff(c) > 1e-3 && std::fabs(J(c, c)) < 0.05);
+    for (int c = 0; c < nf; ++c) slipping = slipping || (ff(c) > 0.1 && std::fabs(J(c, c)) < 0.05);
     if (slipping) {
       for (int i : free) x(i) += std::clamp(f(i), -kMaxLogStep, kMaxLogStep);
       f = hold(x);
@@ -413,7 +416,8 @@ RandomResponse::Solution RandomResponse::solve(bool freq, bool substitution, dou
     const VectorXd dfree = -J.fullPivLu().solve(ff);
     VectorXd dx = VectorXd::Zero(k);
     for (int c = 0; c < nf; ++c) dx(free[static_cast<std::size_t>(c)]) = dfree(c);
-    if (const double big = dx.lpNorm<Eigen::Infinity>(); big > kMaxLogStep) dx *= kMaxLogStep / big;
+    // (Only rises are capped: a fall is bounded by the floor.)
+    if (const double big = dx.maxCoeff(); big > kMaxLogStep) dx *= kMaxLogStep / big;
     const std::vector<bool> held_before = held;
     double t = 1.0;
     auto trial = [&](double tt, VectorXd& xn) {
@@ -440,10 +444,10 @@ RandomResponse::Solution RandomResponse::solve(bool freq, bool substitution, dou
   return r;
 }
 
-RandomResponse::Stats RandomResponse::statistics(const VectorXd& s) const {
-  const VectorXd v = integrate(s, 1);
+RandomResponse::Stats RandomResponse::statistics(const VectorXd& s, double w_lo, double w_hi) const {
+  const VectorXd v = integrate(s, 1, w_lo, w_hi);
   const int n = m_.n(), ne = static_cast<int>(m_.elements.size());
-  return {v.head(n), v.segment(n, n), integrate(s, 2), v.tail(ne)};
+  return {v.head(n), v.segment(n, n), integrate(s, 2, w_lo, w_hi), v.tail(ne)};
 }
 
 MatrixXd RandomResponse::psd(const VectorXd& s, const std::vector<double>& w) const {

@@ -7,6 +7,9 @@
 
 #include "dfcont/core/branch_record.hpp"
 #include "dfcont/io/case_file.hpp"
+#include <optional>
+#include <vector>
+
 #include "dfcont/problems/random_response.hpp"
 
 namespace dfcont::analysis {
@@ -18,6 +21,7 @@ struct RandomOptions {
   double psd_w_min = 0.1, psd_w_max = 100.0;
   int psd_points = 400;
   double rel_tol = 1e-12;  // of the frequency-domain integrals
+  std::vector<double> rms_band;  // rad/s: lo, hi; the rms over that band too (empty: none)
   std::string input_units = "input units";
   bool quiet = false;  // no progress on stderr (not a case key)
   // Monte Carlo (validate --analysis random): paths, seconds per path, noise knot spacing, seed.
@@ -26,7 +30,7 @@ struct RandomOptions {
   long mc_seed = 1;
   // [random] keys: input (white | track), Q, class (4 | 5 | 6) or K, w0, shape, hysteresis
   // (narrowband | auxiliary), solver (newton | substitution), psd_w_min, psd_w_max, psd_points, rel_tol,
-  // input_units, mc_samples, mc_duration, mc_step, mc_seed.
+  // rms_band, input_units, mc_samples, mc_duration, mc_step, mc_seed.
   static RandomOptions read(io::CaseConfig& cfg, const model::Model& m);
 };
 
@@ -38,6 +42,7 @@ struct RandomResult {
   problems::RandomResponse::Solution frequency, lyapunov;  // lyapunov.why set when not applicable
   bool lyapunov_run = false;
   problems::RandomResponse::Stats stats;
+  std::optional<problems::RandomResponse::Stats> band;  // over RandomOptions::rms_band
   std::vector<double> psd_w;
   Eigen::MatrixXd psd;
 };

@@ -11,6 +11,7 @@
 // through xi' = -w0 xi + w (the seed prints +w0, an unstable filter).
 #include <complex>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -82,7 +83,8 @@ class RandomResponse {
   };
   // Per DOF: whether its acceleration has a finite rms (its PSD falls faster than 1/w).
   std::vector<bool> acceleration_bounded(const VectorXd& s) const;
-  Stats statistics(const VectorXd& s) const;
+  // Over the band [w_lo, w_hi] (rad/s) when given: ride and comfort figures use one.
+  Stats statistics(const VectorXd& s, double w_lo = 0.0, double w_hi = std::numeric_limits<double>::infinity()) const;
   // PSD of each DOF (columns) at the frequencies w.
   MatrixXd psd(const VectorXd& s, const std::vector<double>& w) const;
   bool delay_free() const;
@@ -99,7 +101,9 @@ class RandomResponse {
   model::VectorXcd forcing(double w, const model::VectorXcd& sh, const std::vector<cplx>& N, std::vector<cplx>& zu) const;
   std::vector<cplx> gains(const VectorXd& s, double w) const;  // N_e(jw)
   double aux_rate(const VectorXd& s, int e) const;
-  VectorXd integrate(const VectorXd& s, int what) const;  // frequency-domain moments
+  // Frequency-domain moments over [w_lo, w_hi] (rad/s).
+  VectorXd integrate(const VectorXd& s, int what, double w_lo = 0.0,
+                     double w_hi = std::numeric_limits<double>::infinity()) const;
   // First-order form in (q, q', the track filter's state when inputs and the input is track, the
   // auxiliary moments from aux0), with each element's input and rate rows in those states.
   struct StateSpace {
