@@ -11,7 +11,7 @@ fi
 cmake --build build-san -j"$(nproc)" --target dfcont_tests dfcont_cli dfcont_fuzz_case
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1
 ctest --test-dir build-san --output-on-failure -j"$(nproc)" \
-  -E 'MonteCarlo|^Validation\.|Random\.LyapunovAndFrequencyDomain|Random\.ContinuationInSpeed|Readme\.FreightCarRandom|Random\.AStartWithTheFrictionStuck|Golden\.RandomSigmas|Design\.OptimumIsTheBestPointOfAFineGrid|^Install\.|Plots\.AreFitForAReport|Schemas\.EveryKind'
+  -E 'MonteCarlo|^Validation\.|Random\.LyapunovAndFrequencyDomain|Random\.ContinuationInSpeed|Readme\.FreightCarRandom|Random\.AStartWithTheFrictionStuck|Random\.StuckFrictionBreaksAway|Golden\.RandomSigmas|Design\.OptimumIsTheBestPointOfAFineGrid|^Install\.|Plots\.AreFitForAReport|Schemas\.EveryKind'
 runs=${DFCONT_FUZZ_RUNS:-20000}
 corpus=$(mktemp -d)
 trap 'rm -rf "$corpus"' EXIT

@@ -257,6 +257,30 @@ TEST(Random, StuckFrictionIsHeldAndTheLinkActsRigid) {
   EXPECT_LT(slips.stats.rms_q(1), 0.99 * slips.stats.rms_q(0));
 }
 
+TEST(Random, StuckFrictionBreaksAwayInASweep) {
+  // The two masses of the test above, continued in V (the track spectrum, hence sigma_F, grows as
+  // sqrt(V)) with F0 = 1.1 F_lock: the friction stays stuck up to V = 1.1^2 = 1.21, where the sweep
+  // stops with that reason (the weak spring and damper on b, left out of F_lock, and the step of
+  // 0.1 account for the margin).
+  const TrackOscillator rigid(2.0, 0.51, 101.0, 100.0);
+  const double F_lock = std::sqrt(pi / 2) * rigid.rms_acc();
+  io::CaseConfig cfg("", track_matrix({"matrix.dofs=a, b", "matrix.M=1, 0; 0, 1", "matrix.C=0.5, 0; 0, 0.01",
+                                       "matrix.K=100, 0; 0, 1", "matrix.inputs=u", "matrix.B=100; 0",
+                                       "element.f.kind=coulomb", "element.f.c=-1, 1", "element.f.b=-1, 1",
+                                       "element.f.F0=" + std::to_string(1.1 * F_lock)}));
+  auto m = models::build_model(cfg);
+  auto o = analysis::RandomOptions::read(cfg, m);
+  cfg.finish();
+  o.quiet = true;
+  o.rel_tol = 1e-8;
+  const auto sweep = analysis::random_branch(m, o, 0.9, 2.0);
+  const auto& info = sweep.branches.front();
+  EXPECT_NE(info.stop_reason.find("breaks away"), std::string::npos) << info.stop_reason;
+  const double v_stop = sweep.points().back()->values[0];
+  EXPECT_GT(v_stop, 1.17);
+  EXPECT_LT(v_stop, 1.36);
+}
+
 #include "dfcont/problems/random_response.hpp"
 
 TEST(Random, AStartWithTheFrictionStuckReachesTheSameFixedPoint) {

@@ -211,8 +211,10 @@ std::string sigma_unit(const model::Model& m, const problems::Sigma& s) {
 
 class RandomFixedPoint : public core::Problem {
  public:
-  RandomFixedPoint(const model::Model& m, const RandomOptions& o, std::vector<problems::Sigma> u)
-      : m_(m), o_(o), u_(std::move(u)), k_(static_cast<int>(u_.size())) {}
+  // held: the unknowns held at their floor at the start (stuck friction), kept at start_x there.
+  RandomFixedPoint(const model::Model& m, const RandomOptions& o, std::vector<problems::Sigma> u, std::vector<int> held,
+                   Eigen::VectorXd start_x)
+      : m_(m), o_(o), u_(std::move(u)), k_(static_cast<int>(u_.size())), held_(std::move(held)), x0_(std::move(start_x)) {}
   int dim() const override { return k_ + 1; }
   void residual(const Eigen::VectorXd& x, Eigen::VectorXd& F) const override {
     model::Model m = m_;  // the matrices depend on the parameter: rebuild at x(k)
@@ -221,13 +223,22 @@ class RandomFixedPoint : public core::Problem {
     rr.set_rel_tol(o_.rel_tol);
     const Eigen::VectorXd s = x.head(k_).array().exp().matrix();
     F = rr.frequency(s).array().log().matrix() - x.head(k_);
+    for (int i : held_) F(i) = x(i) - x0_(i);
   }
   std::string invalid(const Eigen::VectorXd& x) const override {
     if (!(x(k_) > 0.0)) return m_.parameter() + " reached zero";
     model::Model m = m_;
     m.set_parameter_value(x(k_));
     const problems::RandomResponse rr(m, o_.input, o_.hysteresis);
-    const auto at = rr.unstable_mode(x.head(k_).array().exp().matrix());
+    const Eigen::VectorXd s = x.head(k_).array().exp().matrix();
+    if (!held_.empty()) {  // a held sigma stays held while the one it yields stays below it
+      const Eigen::VectorXd computed = rr.frequency(s);
+      for (int i : held_)
+        if (computed(i) > s(i))
+          return "the stuck element of " + u_[static_cast<std::size_t>(i)].label + " breaks away at " + m_.parameter() +
+                 " = " + fmt(x(k_)) + " (the set of stuck elements changes; not continued past it)";
+    }
+    const auto at = rr.unstable_mode(s);
     return !at ? std::string()
                : "the statistically linearized system became unstable at " + m_.parameter() + " = " + fmt(x(k_)) +
                      " (eigenvalue " + eigenvalue_text(*at) + "): no stationary response past it";
@@ -262,6 +273,8 @@ class RandomFixedPoint : public core::Problem {
   const RandomOptions& o_;
   std::vector<problems::Sigma> u_;
   int k_;
+  std::vector<int> held_;
+  Eigen::VectorXd x0_;
 };
 
 }  // namespace
@@ -270,11 +283,12 @@ core::BranchRecord random_branch(const model::Model& m, const RandomOptions& o, 
   if (!(p_lo > 0.0 && p_hi > p_lo)) throw Error("random sweep: needs 0 < low < high, got " + fmt(p_lo) + ", " + fmt(p_hi));
   const RandomResult start = random_response(m, o);
   const int k = static_cast<int>(start.unknowns.size());
-  RandomFixedPoint prob(m, o, start.unknowns);
   Eigen::VectorXd x0(k + 1);
   x0.head(k) = start.frequency.sigma.array().log().matrix();
   x0(k) = m.parameter_value();
-  core::Options co = core::Options::steps(0.02, 0.1, 1e-10, 400);
+  RandomFixedPoint prob(m, o, start.unknowns, start.frequency.held, x0);
+  // As for the point solve: integrals known to rel_tol bound the residual that can be reached.
+  core::Options co = core::Options::steps(0.02, 0.1, std::max(1e-10, 10.0 * o.rel_tol), 400);
   co.monitors = {core::fold_monitor(k, m.parameter()), core::bound_monitor(k, p_lo, p_hi, m.parameter())};
   report_points(co, o.quiet, "random sweep: points",
                 [&m, k](const Eigen::VectorXd& x) { return m.parameter() + " = " + fmt(x(k)); });
