@@ -121,6 +121,29 @@ TEST(Simulation, StuckMassBreaksAwayWhenTheForceReachesF0) {
   }
 }
 
+TEST(Simulation, TwoFrictionsOnOneMotionActAsOne) {
+  // The test above with its friction split into two elements of F0/2 on the same motion (as the
+  // freight car's two vertical frictions on d phi_C): their stuck constraints are the same row, so
+  // the constraint force is not unique; the motion is, and follows the same closed form.
+  const double A = 1.0, w = 1.0, F0 = 0.5, t0 = std::asin(F0 / A) / w;
+  auto m = matrix({"matrix.dofs=q", "matrix.M=1", "matrix.inputs=F", "matrix.B=1",
+                   "matrix.lag=" + fmt(pi / (2 * w)), "element.f.kind=coulomb", "element.f.c=1", "element.f.b=1",
+                   "element.f.F0=" + fmt(F0 / 2), "element.g.kind=coulomb", "element.g.c=1", "element.g.b=1",
+                   "element.g.F0=" + fmt(F0 / 2)});
+  simulation::HybridOde ode(m);
+  ode.set_input({w, A, {}, nullptr});
+  simulation::Integrator in(ode, 0.0, ode.initial_state(vec({0.0}), vec({0.0})));
+  in.advance(0.9 * t0);
+  EXPECT_NEAR(in.y()[0], 0.0, 1e-12);  // (the minimum-norm forces leave a rounding-level drift)
+  EXPECT_EQ(ode.stuck_count(), 2);
+  for (double dt : {0.1, 0.3, 0.5}) {
+    const double t = t0 + dt;
+    in.advance(t);
+    const double q = -(A / (w * w)) * (std::sin(w * t) - std::sin(w * t0) - w * std::cos(w * t0) * dt) - 0.5 * F0 * dt * dt;
+    EXPECT_NEAR(in.y()[0], q, 1e-8) << "t - t0 = " << dt;
+  }
+}
+
 TEST(Simulation, StickSlipEventsAgreeWithTheRegularisedLaw) {
   // Two integrations of the Table 2-1 wheelset (flange, lateral Coulomb, yaw slider) at 80 ft/s
   // from y = 0.035 ft: exact stick/slip events and F0 tanh(z'/eps) with eps = 1e-6 ft/s must give

@@ -93,31 +93,43 @@ void HybridOde::evaluate(double t, const double* y) {
     }
     R_ -= f * mats_.b[e];
   }
+
 }
 
 // Stuck Coulomb parts: constraints c_e.q'' + g_e.u'' = 0 with forces lambda_e along b_e:
 // (C_S M^-1 B_S) lambda = C_S M^-1 R + G_S u''. (R excludes their friction: mode 0 adds nothing.)
-void HybridOde::solve_stuck() {
-  const Eigen::PartialPivLU<MatrixXd>& lu = lu_;
-  std::vector<std::size_t> S;
+HybridOde::StuckSet HybridOde::stuck_set() const {
+  StuckSet st;
   for (std::size_t i = 0; i < frictions_.size(); ++i)
-    if (frictions_[i].mode == 0) S.push_back(i);
-  if (!S.empty()) {
-    const int k = static_cast<int>(S.size());
-    MatrixXd Bs(n_, k), Cs(k, n_);
-    VectorXd gs(k);
-    for (int j = 0; j < k; ++j) {
-      const auto e = static_cast<std::size_t>(frictions_[S[static_cast<std::size_t>(j)]].e);
-      Bs.col(j) = mats_.b[e];
-      Cs.row(j) = mats_.c[e].transpose();
-      gs(j) = mats_.g[e].dot(udd_);
-    }
-    const MatrixXd MinvB = lu.solve(Bs);
-    const VectorXd lam = (Cs * MinvB).partialPivLu().solve(Cs * lu.solve(R_) + gs);
-    for (int j = 0; j < k; ++j) frictions_[S[static_cast<std::size_t>(j)]].lambda = lam(j);
-    R_ -= Bs * lam;
+    if (frictions_[i].mode == 0) st.parts.push_back(i);
+  const int k = static_cast<int>(st.parts.size());
+  if (k == 0) return st;
+  MatrixXd Bs(n_, k);
+  st.C.resize(k, n_);
+  for (int j = 0; j < k; ++j) {
+    const auto e = static_cast<std::size_t>(frictions_[st.parts[static_cast<std::size_t>(j)]].e);
+    Bs.col(j) = mats_.b[e];
+    st.C.row(j) = mats_.c[e].transpose();
   }
-  acc_ = lu.solve(R_);
+  st.B = Bs;
+  st.MinvB = lu_.solve(Bs);
+  // Two stuck parts on the same relative motion (the freight car's two vertical frictions on
+  // d phi_C) make C M^-1 B singular: the minimum-norm forces share the load and keep the motion.
+  st.W.compute(st.C * st.MinvB);
+  return st;
+}
+
+void HybridOde::solve_stuck() {
+  const StuckSet st = stuck_set();
+  if (!st.parts.empty()) {
+    VectorXd gs(static_cast<int>(st.parts.size()));
+    for (std::size_t j = 0; j < st.parts.size(); ++j)
+      gs(static_cast<int>(j)) = mats_.g[static_cast<std::size_t>(frictions_[st.parts[j]].e)].dot(udd_);
+    const VectorXd lam = st.W.solve(st.C * lu_.solve(R_) + gs);
+    for (std::size_t j = 0; j < st.parts.size(); ++j) frictions_[st.parts[j]].lambda = lam(static_cast<int>(j));
+    R_ -= st.B * lam;
+  }
+  acc_ = lu_.solve(R_);
 }
 
 void HybridOde::rhs(double t, const double* y, double* dy) {
@@ -166,20 +178,8 @@ bool HybridOde::jacobian(double t, const double* y, Eigen::MatrixXd& J) {
     if (st) dR.col(2 * n_ + state_of_[e]) -= fs * b;
   }
   // Stuck parts: acc = M^-1 (R - B_S lambda(R)) is M^-1 (I - B_S W C_S M^-1) R + const.
-  std::vector<std::size_t> S;
-  for (std::size_t i = 0; i < frictions_.size(); ++i)
-    if (frictions_[i].mode == 0) S.push_back(i);
   MatrixXd dacc = lu_.solve(dR);
-  if (!S.empty()) {
-    const int k = static_cast<int>(S.size());
-    MatrixXd Bs(n_, k), Cs(k, n_);
-    for (int j = 0; j < k; ++j) {
-      const auto e = static_cast<std::size_t>(frictions_[S[static_cast<std::size_t>(j)]].e);
-      Bs.col(j) = mats_.b[e], Cs.row(j) = mats_.c[e].transpose();
-    }
-    const MatrixXd MinvB = lu_.solve(Bs);
-    dacc -= MinvB * (Cs * MinvB).partialPivLu().solve(Cs * dacc);
-  }
+  if (const StuckSet st = stuck_set(); !st.parts.empty()) dacc -= st.MinvB * st.W.solve(st.C * dacc);
   J = MatrixXd::Zero(N, N);
   J.block(0, n_, n_, n_).setIdentity();
   J.middleRows(n_, n_) = dacc;

@@ -120,6 +120,14 @@ class HybridOde : public HybridSystem {
   };
   void evaluate(double t, const double* y);  // fills z_, zd_, R (all but stuck friction), inputs
   void solve_stuck();                        // lambda of stuck elements, accelerations
+  // The stuck Coulomb parts' constraints C q'' = ..., their force directions B, M^-1 B and the
+  // (rank-revealing) factors of C M^-1 B.
+  struct StuckSet {
+    std::vector<std::size_t> parts;
+    MatrixXd B, C, MinvB;
+    Eigen::CompleteOrthogonalDecomposition<MatrixXd> W;
+  };
+  StuckSet stuck_set() const;
   int friction_of(int e) const;
 
   const model::Model& m_;
