@@ -119,6 +119,18 @@ TEST(Readme, FreightCarTable) {
   EXPECT_TRUE(quoted(format("folds at %.2f and %.2f ft/s (the lowest", lf[1]->values[kv], lf[2]->values[kv])));
 }
 
+TEST(Readme, FreightCarDampingLowersTheCriticalSpeed) {
+  // The Fig. 5-14 row: the light car's linear critical speed with its viscous dampers scaled.
+  std::vector<double> v;
+  for (const char* scale : {"1", "10", "100", "1000"}) {
+    auto c = analysis::load_case(case_path("freight_car_light.ini"), {std::string("viscous=") + scale});
+    const model::HopfPoint h = model::linear_hopf(c.model, 1.0, 400.0);
+    ASSERT_TRUE(h.found) << scale;
+    v.push_back(h.p);
+  }
+  EXPECT_TRUE(quoted(format("(%.2f, %.2f, %.2f and %.2f ft/s at 1, 10, 100 and 1000 times", v[0], v[1], v[2], v[3])));
+}
+
 TEST(Readme, FreightCarRandomTable) {
   // Table 7-1 rows: the light car on class 4, 5, 6 alignment at 50 ft/s, with Table 2-3 friction
   // and with the shipped viscous damping (integrals to 1e-6: the three digits quoted hold).
