@@ -352,6 +352,12 @@ RandomResponse::Solution RandomResponse::solve(bool freq, bool substitution, dou
         xx(i) = floor(i), held[static_cast<std::size_t>(i)] = again = true;
     return again ? F(xx) : ff;
   };
+  // One step of the seed's substitution on the free sigmas: each moves to the value it yields
+  // (by at most e^kMaxLogStep).
+  auto substitute = [&](const std::vector<int>& free, const VectorXd& fx, VectorXd& xx) {
+    for (int i : free) xx(i) += std::clamp(fx(i), -kMaxLogStep, kMaxLogStep);
+    return hold(xx);
+  };
   if (stuck_start_) {  // the other sigmas from the model with the friction stuck, not the unstable linear one
     const VectorXd f0 = F(x);
     for (int i = 0; i < k; ++i)
@@ -409,8 +415,7 @@ RandomResponse::Solution RandomResponse::solve(bool freq, bool substitution, dou
     bool slipping = false;
     for (int c = 0; c < nf; ++c) slipping = slipping || (ff(c) > 0.1 && std::fabs(J(c, c)) < 0.05);
     if (slipping) {
-      for (int i : free) x(i) += std::clamp(f(i), -kMaxLogStep, kMaxLogStep);
-      f = hold(x);
+      f = substitute(free, VectorXd(f), x);
       continue;
     }
     const VectorXd dfree = -J.fullPivLu().solve(ff);
@@ -432,8 +437,7 @@ RandomResponse::Solution RandomResponse::solve(bool freq, bool substitution, dou
       // which moves every free sigma to the value it yields (at most by e^kMaxLogStep).
       held = held_before;
       xn = x;
-      for (int i : free) xn(i) += std::clamp(f(i), -kMaxLogStep, kMaxLogStep);
-      fn = hold(xn);
+      fn = substitute(free, f, xn);
     }
     x = xn, f = fn;
   }
