@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "dfcont/error.hpp"
 
@@ -160,9 +161,11 @@ void Model::at(double p, Matrices& m) const { eval_all(*this, p, m, false); }
 void Model::dp(double p, Matrices& m) const { eval_all(*this, p, m, true); }
 
 VectorXcd element_inputs(const Matrices& m, const VectorXcd& X, double w) {
+  // Z_e = c.X + jw d.X in real arithmetic.
+  const VectorXd Xr = X.real(), Xi = X.imag();
   VectorXcd z(static_cast<int>(m.c.size()));
   for (std::size_t e = 0; e < m.c.size(); ++e)
-    z(static_cast<int>(e)) = m.c[e].cast<cplx>().dot(X) + cplx(0.0, w) * m.d[e].cast<cplx>().dot(X);
+    z(static_cast<int>(e)) = cplx(m.c[e].dot(Xr) - w * m.d[e].dot(Xi), m.c[e].dot(Xi) + w * m.d[e].dot(Xr));
   return z;
 }
 
@@ -187,19 +190,31 @@ void dynamic_matrix(const Matrices& m, double w, const std::vector<cplx>& gains,
 
 MatrixXd state_matrix(const Matrices& m, double w, const std::vector<cplx>& gains) {
   // Element output N_p z + (N_q/w) z', z = c.q + d.q', enters as mass, damping and stiffness.
-  MatrixXd Me = m.M, Ce = m.C, Ke = m.K;
+  const int n = static_cast<int>(m.M.rows());
+  // [K C] in one block, so that one solve gives both halves of the last block row.
+  thread_local MatrixXd Me, KC;
+  Me = m.M;
+  KC.resize(n, 2 * n);
+  KC.leftCols(n) = m.K;
+  KC.rightCols(n) = m.C;
+  // Rank-one updates only where they add something: most elements have no velocity input
+  // (d = 0), and friction at zero force has no gain.
   for (std::size_t e = 0; e < gains.size(); ++e) {
     const double np = gains[e].real(), nqw = w > 0.0 ? gains[e].imag() / w : 0.0;
-    Me += nqw * m.b[e] * m.d[e].transpose();
-    Ce += np * m.b[e] * m.d[e].transpose() + nqw * m.b[e] * m.c[e].transpose();
-    Ke += np * m.b[e] * m.c[e].transpose();
+    const bool has_d = !m.d[e].isZero();
+    if (nqw != 0.0) {
+      if (has_d) Me.noalias() += (nqw * m.b[e]) * m.d[e].transpose();
+      KC.rightCols(n).noalias() += (nqw * m.b[e]) * m.c[e].transpose();
+    }
+    if (np != 0.0) {
+      if (has_d) KC.rightCols(n).noalias() += (np * m.b[e]) * m.d[e].transpose();
+      KC.leftCols(n).noalias() += (np * m.b[e]) * m.c[e].transpose();
+    }
   }
-  const int n = static_cast<int>(m.M.rows());
-  MatrixXd A = MatrixXd::Zero(2 * n, 2 * n);
-  Eigen::PartialPivLU<MatrixXd> lu(Me);
+  MatrixXd A(2 * n, 2 * n);
+  A.topLeftCorner(n, n).setZero();
   A.topRightCorner(n, n).setIdentity();
-  A.bottomLeftCorner(n, n) = -lu.solve(Ke);
-  A.bottomRightCorner(n, n) = -lu.solve(Ce);
+  A.bottomRows(n) = -Me.partialPivLu().solve(KC);
   return A;
 }
 
@@ -218,6 +233,35 @@ std::vector<cplx> eigenvalues(const MatrixXd& A) {
   std::vector<cplx> v(es.eigenvalues().data(), es.eigenvalues().data() + es.eigenvalues().size());
   std::sort(v.begin(), v.end(), [](cplx a, cplx b) { return a.real() != b.real() ? a.real() > b.real() : a.imag() > b.imag(); });
   return v;
+}
+
+std::optional<cplx> eigenvalue_near(const MatrixXd& A, cplx shift, const VectorXcd& start) {
+  const Eigen::Index n = A.rows();
+  thread_local Eigen::PartialPivLU<MatrixXcd> lu;
+  MatrixXcd S = A.cast<cplx>();
+  S.diagonal().array() -= shift;
+  lu.compute(S);
+  VectorXcd v = start.normalized();
+  if (!(v.allFinite() && v.size() == n)) return std::nullopt;
+  // w = (A - shift)^-1 v, and v^H w -> 1 / (lambda - shift); each step divides the error by
+  // |lambda' - shift| / |lambda - shift| (lambda' the next nearest eigenvalue).
+  cplx lam(std::nan(""), 0.0);
+  double prev_change = 0.0;
+  // QR's own accuracy, eps ||A||, is the floor: below it the estimates only jitter.
+  const double floor = 16.0 * std::numeric_limits<double>::epsilon() * A.cwiseAbs().rowwise().sum().maxCoeff();
+  for (int it = 0; it < 12; ++it) {
+    const VectorXcd w = lu.solve(v);
+    const cplx mu = v.dot(w);
+    if (!w.allFinite() || mu == 0.0) return std::nullopt;
+    const cplx next = shift + 1.0 / mu;
+    const double change = std::abs(next - lam);
+    lam = next;
+    v = w.normalized();
+    if (it > 0 && change <= 1e-14 * std::abs(lam) + floor) return lam;
+    if (it > 1 && change > 1e-2 * prev_change) return std::nullopt;  // slow: a rival eigenvalue
+    prev_change = change;
+  }
+  return std::nullopt;
 }
 
 HopfPoint linear_hopf(const Model& model, double lo, double hi, int scan) {

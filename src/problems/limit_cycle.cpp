@@ -66,24 +66,68 @@ void LimitCycle::residual(const VectorXd& x, VectorXd& F) const {
   matrices(p);
   // r = (K - w^2 M + jw C) X + sum_e N_e Z_e b_e, without forming the dynamic matrix.
   const VectorXcd z = model::element_inputs(work_, Xv, w);
-  VectorXcd r = (work_.K - w * w * work_.M).cast<cplx>() * Xv + cplx(0.0, w) * (work_.C.cast<cplx>() * Xv);
+  // In real arithmetic, r = rr + j ri.
+  const VectorXd Xr = Xv.real(), Xi = Xv.imag();
+  thread_local MatrixXd Kd;
+  Kd = work_.K - w * w * work_.M;
+  VectorXd rr = Kd * Xr - w * (work_.C * Xi), ri = Kd * Xi + w * (work_.C * Xr);
   for (std::size_t e = 0; e < m_->elements.size(); ++e) {
     const cplx ze = z(static_cast<int>(e));
-    r += (m_->elements[e].element->sidf(std::abs(ze), w) * ze) * work_.b[e].cast<cplx>();
+    const cplx f = m_->elements[e].element->sidf(std::abs(ze), w) * ze;
+    rr += f.real() * work_.b[e], ri += f.imag() * work_.b[e];
   }
   F.resize(2 * n_);
   for (int i = 0; i < n_; ++i) {
     const double s = row_scale_(i) * std::max(std::fabs(scale_(iA())), 1e-300);
-    F(2 * i) = r(i).real() / s;
-    F(2 * i + 1) = r(i).imag() / s;
+    F(2 * i) = rr(i) / s;
+    F(2 * i + 1) = ri(i) / s;
   }
 }
 
-void LimitCycle::put_column(MatrixXd& J, int col, const VectorXcd& r) const {
+void LimitCycle::put_column(MatrixXd& J, int col, const VectorXd& re, const VectorXd& im) const {
+  const double inv = 1.0 / std::max(std::fabs(scale_(iA())), 1e-300);
   for (int i = 0; i < n_; ++i) {
-    const double s = row_scale_(i) * std::max(std::fabs(scale_(iA())), 1e-300);
-    J(2 * i, col) = r(i).real() / s;
-    J(2 * i + 1, col) = r(i).imag() / s;
+    const double s = inv / row_scale_(i);
+    J(2 * i, col) = re(i) * s;
+    J(2 * i + 1, col) = im(i) * s;
+  }
+}
+
+void LimitCycle::dof_columns(const model::MatrixXcd& D, const VectorXcd& z, const std::vector<cplx>& g, double w,
+                             MatrixXd& J) const {
+  // dr/dRe X_j = D e_j + sum_e g_e Re(conj(Z_e) a_e(j)) b_e and dr/dIm X_j = j D e_j -
+  // sum_e g_e Im(conj(Z_e) a_e(j)) b_e, a_e = c_e + jw d_e: with P = [g_e b_e] and W(e, j) =
+  // conj(Z_e) a_e(j) over the elements whose gain moves, two real products P W for all columns.
+  const std::size_t ne = g.size();
+  int k = 0;
+  for (std::size_t e = 0; e < ne; ++e) k += g[e] != 0.0;
+  thread_local MatrixXd Pr, Pi, Wr, Wi, GR, GI, HR, HI;
+  Pr.resize(n_, k), Pi.resize(n_, k), Wr.resize(k, n_), Wi.resize(k, n_);
+  k = 0;
+  for (std::size_t e = 0; e < ne; ++e) {
+    if (g[e] == 0.0) continue;
+    const double zr = z(static_cast<int>(e)).real(), zi = z(static_cast<int>(e)).imag();
+    Pr.col(k) = g[e].real() * work_.b[e];
+    Pi.col(k) = g[e].imag() * work_.b[e];
+    Wr.row(k) = (zr * work_.c[e] + (zi * w) * work_.d[e]).transpose();
+    Wi.row(k) = ((zr * w) * work_.d[e] - zi * work_.c[e]).transpose();
+    ++k;
+  }
+  GR.noalias() = Pr * Wr, GI.noalias() = Pi * Wr, HR.noalias() = Pr * Wi, HI.noalias() = Pi * Wi;
+  const double inv = 1.0 / std::max(std::fabs(scale_(iA())), 1e-300);
+  int col = 0;
+  for (int j = 0; j < n_; ++j) {
+    const int re = j == ref_ ? iA() : col++;
+    const int im = j == ref_ ? -1 : col++;
+    for (int i = 0; i < n_; ++i) {
+      const double s = inv / row_scale_(i);
+      const cplx d = D(i, j);
+      J(2 * i, re) = (d.real() + GR(i, j)) * s;
+      J(2 * i + 1, re) = (d.imag() + GI(i, j)) * s;
+      if (im < 0) continue;
+      J(2 * i, im) = (-d.imag() - HR(i, j)) * s;
+      J(2 * i + 1, im) = (d.real() - HI(i, j)) * s;
+    }
   }
 }
 
@@ -91,7 +135,6 @@ bool LimitCycle::jacobian(const VectorXd& x, MatrixXd& J) const {
   // r = D(w, p, N(|Z|)) X with Z_e = a_e.X, a_e = c_e + jw d_e. For an unknown t:
   // dr/dt = D dX/dt + (dD/dt at fixed N) X + sum_e N'_e d|Z_e|/dt b_e Z_e.
   const double w = x(iw()), p = x(ip());
-  const cplx jw(0.0, w);
   const VectorXcd Xv = X(x);
   matrices(p);
   if (!(p == dwork_p_)) {
@@ -115,42 +158,41 @@ bool LimitCycle::jacobian(const VectorXd& x, MatrixXd& J) const {
   model::dynamic_matrix(work_, w, N, D_);
   const model::MatrixXcd& D = D_;
   J.resize(2 * n_, dim());
-  // Column by column into per-thread scratch: t starts as the part of dr/dt at fixed gains, then
-  // gets the gains' amplitude derivatives through dz = dZ_e/dt.
-  thread_local VectorXcd t, dz;
+  dof_columns(D, z, g, w, J);
+  // The frequency and parameter columns in real arithmetic (t = tr + j ti): t starts as the part
+  // of dr/dt at fixed gains, then gets the gains' amplitude derivatives through dz = dZ_e/dt.
+  const VectorXd Xr = Xv.real(), Xi = Xv.imag();
+  thread_local VectorXd tr, ti;
+  thread_local VectorXcd dz;
   dz.resize(static_cast<Eigen::Index>(ne));
+  auto add = [&](cplx k, const VectorXd& v) { tr += k.real() * v, ti += k.imag() * v; };
   auto column = [&](int col) {
     for (std::size_t e = 0; e < ne; ++e) {
       const int ie = static_cast<int>(e);
       if (g[e] == 0.0) continue;
-      const double s = z(ie).real() * dz(ie).real() + z(ie).imag() * dz(ie).imag();  // Re(conj(Z) dZ)
-      t += (g[e] * s) * work_.b[e].cast<cplx>();
+      add(g[e] * (z(ie).real() * dz(ie).real() + z(ie).imag() * dz(ie).imag()), work_.b[e]);  // Re(conj(Z) dZ)
     }
-    put_column(J, col, t);
+    put_column(J, col, tr, ti);
   };
-  int k = 0;
-  for (int j = 0; j < n_; ++j) {
-    for (const cplx unit : {cplx(1.0), cplx(0.0, 1.0)}) {
-      if (j == ref_ && unit.imag() != 0.0) continue;
-      for (std::size_t e = 0; e < ne; ++e) dz(static_cast<int>(e)) = unit * (work_.c[e](j) + jw * work_.d[e](j));
-      t = unit * D.col(j);
-      column(j == ref_ ? iA() : k++);
-    }
-  }
-  // Frequency.
-  t = (-2.0 * w * work_.M).cast<cplx>() * Xv + cplx(0.0, 1.0) * (work_.C.cast<cplx>() * Xv);
+  // Frequency: d/dw of (K - w^2 M + jw C) X is (-2w M + j C) X; dZ_e = j d_e.X.
+  tr.noalias() = -2.0 * w * (work_.M * Xr) - work_.C * Xi;
+  ti.noalias() = -2.0 * w * (work_.M * Xi) + work_.C * Xr;
   for (std::size_t e = 0; e < ne; ++e) {
     const int ie = static_cast<int>(e);
-    dz(ie) = cplx(0.0, 1.0) * work_.d[e].cast<cplx>().dot(Xv);
-    t += (N[e] * dz(ie) + dNw[e] * z(ie)) * work_.b[e].cast<cplx>();
+    dz(ie) = cplx(-work_.d[e].dot(Xi), work_.d[e].dot(Xr));
+    add(N[e] * dz(ie) + dNw[e] * z(ie), work_.b[e]);
   }
   column(iw());
   // Parameter: every affine entry.
-  t = (-w * w * dwork_.M + dwork_.K).cast<cplx>() * Xv + jw * (dwork_.C.cast<cplx>() * Xv);
+  const MatrixXd Kp = dwork_.K - w * w * dwork_.M;
+  tr.noalias() = Kp * Xr - w * (dwork_.C * Xi);
+  ti.noalias() = Kp * Xi + w * (dwork_.C * Xr);
   for (std::size_t e = 0; e < ne; ++e) {
     const int ie = static_cast<int>(e);
-    dz(ie) = dwork_.c[e].cast<cplx>().dot(Xv) + jw * dwork_.d[e].cast<cplx>().dot(Xv);
-    t += N[e] * (dwork_.b[e].cast<cplx>() * z(ie) + work_.b[e].cast<cplx>() * dz(ie));
+    const VectorXd &dc = dwork_.c[e], &dd = dwork_.d[e];
+    dz(ie) = cplx(dc.dot(Xr) - w * dd.dot(Xi), dc.dot(Xi) + w * dd.dot(Xr));
+    add(N[e] * z(ie), dwork_.b[e]);
+    add(N[e] * dz(ie), work_.b[e]);
   }
   column(ip());
   return true;
@@ -267,26 +309,40 @@ struct Critical {
   std::vector<cplx> ev;
   std::size_t best = 0;
 };
-Critical critical(const model::Matrices& mats, double w, const std::vector<cplx>& g) {
+Critical critical(const MatrixXd& state, double w) {
   Critical c;
-  c.ev = model::eigenvalues(model::state_matrix(mats, w, g));
+  c.ev = model::eigenvalues(state);
   for (std::size_t i = 1; i < c.ev.size(); ++i)
     if (std::abs(c.ev[i] - cplx(0, w)) < std::abs(c.ev[c.best] - cplx(0, w))) c.best = i;
   return c;
 }
 }  // namespace
 
+// The critical eigenvalue of `state`: the one nearest jw, found by inverse iteration from jw on
+// the cycle's own mode v = [X; jw X] (at the cycle's amplitude it is exactly jw with that mode;
+// a perturbation of the amplitude moves it by O(xi)). A few complex solves instead of a QR; a
+// rival eigenvalue nearly as close falls back to the full spectrum. Both perturbations take the
+// same path, so that where they do not differ (a linear locus: a neutral family) neither do
+// their margins.
+cplx critical_eigenvalue(const MatrixXd& state, double w, const VectorXcd& v) {
+  if (const std::optional<cplx> near = model::eigenvalue_near(state, cplx(0.0, w), v)) return *near;
+  const Critical c = critical(state, w);
+  return c.ev[c.best];
+}
+
 Stability table41_stability(const LimitCycle& lc, const VectorXd& x, double xi) {
   const double w = x(lc.iw());
   const model::Matrices& mats = lc.matrices(x(lc.ip()));
   const VectorXcd X = lc.X(x);
+  VectorXcd v(2 * X.size());
+  v << X, cplx(0.0, w) * X;
   Stability s;
-  // The other eigenvalues move by O(xi) with the perturbation: read them off the A(1 + xi) solve.
-  const Critical plus = critical(mats, w, lc.gains(mats, X * (1 + xi), w));
+  const MatrixXd plus_state = model::state_matrix(mats, w, lc.gains(mats, X * (1 + xi), w));
+  s.re_plus = critical_eigenvalue(plus_state, w, v).real();
+  s.re_minus = critical_eigenvalue(model::state_matrix(mats, w, lc.gains(mats, X * (1 - xi), w)), w, v).real();
+  // The other eigenvalues move by O(xi) with the perturbation: read them off the A(1 + xi) spectrum.
+  const Critical plus = critical(plus_state, w);
   const cplx c = plus.ev[plus.best];
-  s.re_plus = c.real();
-  const Critical minus = critical(mats, w, lc.gains(mats, X * (1 - xi), w));
-  s.re_minus = minus.ev[minus.best].real();
   s.eigenvalues = plus.ev;
   s.other_max_re = -1e300;
   for (std::size_t i = 0; i < plus.ev.size(); ++i) {

@@ -9,6 +9,7 @@
 #include <complex>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -124,6 +125,12 @@ std::vector<cplx> linear_gains(const Model& model);
 
 // Eigenvalues of a state matrix, sorted by decreasing real part.
 std::vector<cplx> eigenvalues(const MatrixXd& A);
+
+// The eigenvalue of A nearest the shift, by inverse iteration from `start` (a guess of its
+// eigenvector): a few complex solves instead of a full QR when a good shift is known (an
+// eigenvalue moved by a small perturbation). Empty when the iteration does not converge fast,
+// i.e. when another eigenvalue lies nearly as close to the shift: the caller must then solve.
+std::optional<cplx> eigenvalue_near(const MatrixXd& A, cplx shift, const VectorXcd& start);
 
 // Linear critical parameter: where the least damped eigenvalue of the linear model
 // crosses the imaginary axis, by bisection in [lo, hi] after a scan of `scan` points.

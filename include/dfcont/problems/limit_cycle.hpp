@@ -64,7 +64,9 @@ class LimitCycle : public core::Problem {
   mutable model::Matrices work_, dwork_;  // scratch: an adapter serves one trace at a time
   mutable double work_p_ = std::numeric_limits<double>::quiet_NaN(), dwork_p_ = std::numeric_limits<double>::quiet_NaN();
   mutable model::MatrixXcd D_;
-  void put_column(MatrixXd& J, int col, const VectorXcd& r) const;
+  void put_column(MatrixXd& J, int col, const VectorXd& re, const VectorXd& im) const;
+  // The columns of the DOF unknowns (Re, Im X_j and the amplitude) into J.
+  void dof_columns(const model::MatrixXcd& D, const VectorXcd& z, const std::vector<cplx>& g, double w, MatrixXd& J) const;
 };
 
 // Seed Table 4-1 verdict (the amplitude-perturbation rule) from perturbing the amplitude by
