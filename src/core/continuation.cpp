@@ -271,8 +271,11 @@ class Tracer {
                                 double ftol, double stol, double guess) {
     double a = 0.0, b = h, fa = g0, fb = gh;
     std::optional<Located> best;
+    int side = 0;                     // which end the last iterate replaced (-1: a, +1: b)
+    double width1 = h, width2 = h;    // the bracket one and two iterations back
+    bool bisect = false;
     for (int it = 0; it < 60; ++it) {
-      double s = (fa * b - fb * a) / (fa - fb);
+      double s = bisect ? 0.5 * (a + b) : (fa * b - fb * a) / (fa - fb);
       if (it == 0 && guess > a && guess < b) s = guess;
       if (it == 1 && best && best->s == guess) {  // a probe just past the guess, on the root's side
         const double d = 1e-4 * h;
@@ -285,13 +288,20 @@ class Tracer {
       const double fs = g(c.x, ts);
       best = Located{std::move(c), std::move(ts), s};
       if (std::fabs(fs) < ftol || b - a < stol * h) return best;
+      // Illinois: an end kept twice running has its value halved, so that the secant moves it.
       if ((fs < 0.0) == (fa < 0.0)) {
         a = s, fa = fs;
-        fb *= 0.5;  // Illinois step keeps the bracket shrinking from both sides
+        if (side == -1) fb *= 0.5;
+        side = -1;
       } else {
         b = s, fb = fs;
-        fa *= 0.5;
+        if (side == +1) fa *= 0.5;
+        side = +1;
       }
+      // A test that jumps (a verdict, a contact) defeats any secant: bisect when two iterates
+      // together did not halve the bracket.
+      bisect = b - a > 0.5 * width2;
+      width2 = width1, width1 = b - a;
     }
     return best;
   }
