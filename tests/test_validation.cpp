@@ -1,5 +1,6 @@
 // DF results against CVODE simulation of the same models (issue 5): the numbers asserted come
 // from the simulations, compared with the DF branch and with published or closed-form values.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -178,4 +179,33 @@ TEST(Validation, CommittedReportMatchesTheCodeOnItsQuickCases) {
       }
     fs::remove_all(out);
   }
+}
+
+TEST(Validation, AStabilityChangeOfTheDfIsMarginalAndItsStabilityNotCompared) {
+  // At a located jump or change of stability the DF's critical (slow-flow) eigenvalue crosses
+  // zero: its sign there is rounding (the softening Duffing jump gave -7.8e-12, "stable", and a
+  // change of the fold's location in the 12th digit made it +, "unstable"). Such a point is
+  // "marginal": amplitudes are still compared, stability is not.
+  auto c = load("duffing_softening.ini");
+  const auto df = analysis::trace_forced(c.model, *c.forced);
+  const auto v = analysis::validate_forced(c.model, *c.forced, df, c.sim, 10);
+  const int w = df.column("omega");
+  int marginal = 0, compared = 0;
+  for (const auto& p : v.points) {
+    const core::Row* at = nullptr;
+    for (const auto& r : df.rows)
+      if (!r.label.empty() && r.label != "bound" && r.values[static_cast<std::size_t>(w)] == p.p) at = &r;
+    EXPECT_EQ(p.df_marginal, at != nullptr) << p.p;
+    if (!at) continue;
+    ++marginal;
+    const auto& mg = at->spectrum.margins;  // the slow flow's eigenvalues' real parts
+    ASSERT_FALSE(mg.empty());
+    EXPECT_LT(std::fabs(*std::max_element(mg.begin(), mg.end())), 1e-9) << "not a zero crossing at " << p.p;
+    EXPECT_EQ(analysis::df_stability(p), "marginal");
+    if (p.verdict == "not comparable") continue;  // no exact orbit there: nothing was compared
+    ++compared;
+    EXPECT_NE(p.reason.find("stability not compared"), std::string::npos) << p.reason;
+  }
+  EXPECT_GE(marginal, 2);  // the picks include both jumps
+  EXPECT_GE(compared, 1);  // and the jump up at 0.8925 rad/s has an exact orbit
 }

@@ -213,7 +213,7 @@ void compare(ValidationPoint& vp, const Shooter& sh, const std::optional<core::V
   vp.amplitude_error = vp.exact_amplitude / vp.df_amplitude - 1.0;
   vp.frequency_error = frequency ? vp.exact_frequency / vp.df_frequency - 1.0 : kNaN;
   std::vector<std::string> off;
-  if (vp.df_stable != vp.exact_stable)
+  if (!vp.df_marginal && vp.df_stable != vp.exact_stable)
     off.push_back(std::string("stability: DF ") + (vp.df_stable ? "stable" : "unstable") + ", exact " +
                   (vp.exact_stable ? "stable" : "unstable"));
   auto pct = [](double e) {
@@ -227,6 +227,13 @@ void compare(ValidationPoint& vp, const Shooter& sh, const std::optional<core::V
   vp.reason.clear();
   for (const auto& o : off) vp.reason += (vp.reason.empty() ? "" : "; ") + o;
   if (vp.grazing > 0) vp.reason += (vp.reason.empty() ? "" : "; ") + std::string("grazing event: multipliers one-sided");
+  if (vp.df_marginal) vp.reason += (vp.reason.empty() ? "" : "; ") + std::string("DF marginal (its critical eigenvalue crosses zero here): stability not compared");
+}
+
+// A located fold, jump or change of stability of the DF branch: where its critical eigenvalue
+// crosses zero, so neither stable nor unstable.
+bool marginal(const core::Row& row) {
+  return row.label == "fold" || row.label == "jump_up" || row.label == "jump_down" || row.label == "stability_change";
 }
 
 // DF points picked along a placed DF branch (n spread, plus those next to each fold).
@@ -310,6 +317,7 @@ Validation validate_hunting(const model::Model& m, const HuntingOptions& ho, con
     vp.df_amplitude = x(lc.iA());
     vp.df_frequency = x(lc.iw());
     vp.df_stable = d.row->spectrum.stable();
+    vp.df_marginal = marginal(*d.row);
     sh.from_harmonic(lc.X(x), vp.df_frequency, vp.p);  // the state scales of this orbit
     std::optional<core::VectorXd> ex;
     // Below every kink the DF cycles form a neutral family at the linear critical speed: any
@@ -424,6 +432,7 @@ Validation validate_forced(const model::Model& m, const ForcedOptions& fo, const
       vp.df_amplitude = std::abs(fr.X(row.x)(fo.output_dof));
       vp.df_frequency = w;
       vp.df_stable = row.spectrum.stable();
+      vp.df_marginal = marginal(row);
       sh.from_harmonic(fr.X(row.x), w, vp.p);
       std::optional<core::VectorXd> ex = exact_at(sh, exact, df[idx[k]].part, vp.p, vp.reason);
       compare(vp, sh, ex, fo.output_dof, false);

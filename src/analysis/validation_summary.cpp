@@ -31,7 +31,7 @@ io::Json validation_summary(const model::Model& m, const std::string& analysis, 
                  .set("df_frequency", p.df_frequency)
                  .set("exact_frequency", num_or_null(p.exact_frequency))
                  .set("frequency_error", num_or_null(p.frequency_error))
-                 .set("df_stability", p.df_stable ? "stable" : "unstable")
+                 .set("df_stability", df_stability(p))
                  .set("exact_stability", p.verdict == "not comparable" ? "" : p.exact_stable ? "stable" : "unstable")
                  .set("max_multiplier", num_or_null(p.max_multiplier))
                  .set("grazing_events", p.grazing)

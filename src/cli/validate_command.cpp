@@ -26,7 +26,7 @@ std::string validation_csv(const model::Model& m, const std::string& xname, cons
                "the branch; amplitudes are first harmonics; errors relative (exact/DF - 1), empty where not compared"});
   for (const auto& p : v.points)
     csv.row({p.p, p.df_amplitude, p.exact_amplitude, p.exact_p2p, p.amplitude_error, p.df_frequency, p.exact_frequency,
-             p.frequency_error, p.df_stable ? 1.0 : 0.0, p.verdict == "not comparable" ? std::nan("") : p.exact_stable ? 1.0 : 0.0,
+             p.frequency_error, p.df_marginal ? std::nan("") : p.df_stable ? 1.0 : 0.0, p.verdict == "not comparable" ? std::nan("") : p.exact_stable ? 1.0 : 0.0,
              p.max_multiplier, double(p.grazing), p.verdict == "agrees" ? 1.0 : 0.0,
              p.verdict == "not comparable" ? 0.0 : 1.0, p.cpu_ms});
   return csv.str();
@@ -101,15 +101,16 @@ std::string report_md(const std::string& case_path, const model::Model& m, const
     const bool cmp = p.verdict != "not comparable";
     s += "| " + g(p.p) + " | " + g(p.df_amplitude) + " | " + g(p.exact_amplitude) + " | " + pct(p.amplitude_error) +
          " | " + g(p.df_frequency) + " | " + g(p.exact_frequency) + " | " + pct(p.frequency_error) + " | " +
-         (p.df_stable ? "stable" : "unstable") + " | " + (cmp ? (p.exact_stable ? "stable" : "unstable") : "-") + " | " +
+         analysis::df_stability(p) + " | " + (cmp ? (p.exact_stable ? "stable" : "unstable") : "-") + " | " +
          g(p.max_multiplier, 4) + " | " + p.verdict + (p.reason.empty() ? "" : " (" + p.reason + ")") + " |\n";
   }
-  int stable_pts = 0, unstable_pts = 0;
+  int stable_pts = 0, unstable_pts = 0, fold_pts = 0;
   for (const auto& p : v.points)
-    if (p.verdict != "not comparable") (p.df_stable ? stable_pts : unstable_pts)++;
+    if (p.verdict != "not comparable") (p.df_marginal ? fold_pts : p.df_stable ? stable_pts : unstable_pts)++;
   s += "\nCompared with an exact orbit: " + std::to_string(v.comparable) + " of " + std::to_string(v.points.size()) +
        " DF points (" + std::to_string(stable_pts) + " DF-stable, " + std::to_string(unstable_pts) +
-       " DF-unstable); they agree (same stability, errors within " + pct(analysis::kAgree) + ") at " +
+       " DF-unstable" + (fold_pts ? ", " + std::to_string(fold_pts) + " DF-marginal, stability not compared" : "") +
+       "); they agree (same stability where the DF is not marginal, errors within " + pct(analysis::kAgree) + ") at " +
        std::to_string(v.agreements) + ". Amplitude error: max " + pct(v.max_amplitude_error) + ", median " +
        pct(v.median_amplitude_error);
   if (hunt) s += "; frequency error: max " + pct(v.max_frequency_error) + ", median " + pct(v.median_frequency_error);
@@ -142,8 +143,9 @@ std::string report_md(const std::string& case_path, const model::Model& m, const
     for (const auto& p : v.points)
       if (std::isfinite(p.amplitude_error) && (!worst || std::fabs(p.amplitude_error) > std::fabs(worst->amplitude_error)))
         worst = &p;
-    s += "The largest DF amplitude error, " + pct(worst->amplitude_error) + ", is at " + g(worst->p) + " on the " +
-         (worst->df_stable ? "DF-stable" : "DF-unstable") + " part of the branch.\n\n";
+    s += "The largest DF amplitude error, " + pct(worst->amplitude_error) + ", is at " + g(worst->p) +
+         (worst->df_marginal ? ", where the DF is marginal" : worst->df_stable ? " on the DF-stable part of the branch" : " on the DF-unstable part of the branch") +
+         ".\n\n";
   }
   return s;
 }

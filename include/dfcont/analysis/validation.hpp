@@ -31,11 +31,18 @@ struct ValidationPoint {
   double exact_amplitude = 0.0, exact_p2p = 0.0, exact_frequency = 0.0;  // NaN when not comparable
   double amplitude_error = 0.0, frequency_error = 0.0;  // relative (exact / DF - 1); NaN when not compared
   bool df_stable = false, exact_stable = false;
+  // The DF point is a located fold or change of stability: its critical eigenvalue is zero
+  // there, so its verdict is rounding and stability is not compared (amplitude and frequency are).
+  bool df_marginal = false;
   double max_multiplier = 0.0;  // of the exact orbit (NaN when not comparable)
   int grazing = 0;              // events of the exact orbit without a derivative (multipliers one-sided)
   std::string verdict, reason;
   double cpu_ms = 0.0;
 };
+// The DF verdict as written: "stable", "unstable" or, at a located fold or stability change, "marginal".
+inline std::string df_stability(const ValidationPoint& p) {
+  return p.df_marginal ? "marginal" : p.df_stable ? "stable" : "unstable";
+}
 constexpr double kAgree = 0.10;  // relative amplitude and frequency error still called agreement
 
 struct RampResult {
