@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+
+#include <boost/math/tools/toms748_solve.hpp>
 
 #include "dfcont/error.hpp"
 
@@ -272,12 +275,12 @@ HopfPoint linear_hopf(const Model& model, double lo, double hi, int scan) {
     const double p = lo + (hi - lo) * i / scan;
     const double re = least(p).real();
     if ((prev_re < 0.0) != (re < 0.0)) {
-      double a = prev_p, b = p, fa = prev_re;
-      for (int it = 0; it < 200 && b - a > 1e-13 * std::fabs(b); ++it) {
-        const double mid = 0.5 * (a + b), fm = least(mid).real();
-        if ((fm < 0.0) == (fa < 0.0)) a = mid, fa = fm;
-        else b = mid;
-      }
+      // TOMS 748 (Boost.Math): Re(lambda) is smooth in the parameter, so a dozen eigenvalue
+      // problems bracket the crossing to 1e-13 where bisection took about forty.
+      std::uintmax_t iters = 200;
+      const auto [a, b] = boost::math::tools::toms748_solve(
+          [&](double q) { return least(q).real(); }, prev_p, p, prev_re, re,
+          [](double x, double y) { return std::fabs(y - x) <= 1e-13 * std::fabs(y); }, iters);
       const double pc = 0.5 * (a + b);
       return {true, pc, std::fabs(least(pc).imag()), ""};
     }
