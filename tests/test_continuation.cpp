@@ -305,3 +305,42 @@ TEST(Continuation, ABranchPointIsCrossedStraight) {
     }
   }
 }
+
+namespace {
+// The fold monitor's test (the parameter's tangent component), counting its evaluations.
+struct CountingFold : Monitor {
+  mutable int calls = 0;
+  SpecialKind kind() const override { return SpecialKind::fold; }
+  std::string name() const override { return "counted fold"; }
+  double test(const Sample& s, const Sample&, const Sample&) const override {
+    ++calls;
+    return s.tangent(2);
+  }
+};
+}  // namespace
+
+// The secant that locates a special point is Illinois' regula falsi: superlinear on a smooth
+// test. It used to halve the far end's value at every iterate, which makes it linear with ratio
+// 1/2: the parabola's fold took 30-odd iterates to reach the 1e-12 tolerance on the tangent.
+TEST(Continuation, AFoldIsLocatedInAFewSecantIterates) {
+  Parabola p;
+  Options o = Options::steps(0.05, 0.3, 1e-10, 200);
+  auto fold = std::make_shared<CountingFold>();
+  o.monitors = {fold, bound_monitor(2, 0.0, 3.0, "p")};
+  VectorXd x0(3), dir = VectorXd::Zero(3);
+  x0 << -0.5, 0.25, 2.5;
+  dir(0) = 1.0;
+  const int before = fold->calls;
+  const Branch b = trace(p, x0, dir, o, 2);
+  int folds = 0;
+  for (const auto& s : b.specials)
+    if (s.kind == SpecialKind::fold) {
+      ++folds;
+      EXPECT_NEAR(s.point.x(0), 0.5, 1e-8);  // p = x^2 + (x - 1)^2 turns at x = 1/2
+    }
+  EXPECT_EQ(folds, 1);
+  // Two test values per step for the crossing check, the rest the location's: 10 here, 33 with
+  // the old secant.
+  const int located = fold->calls - before - 2 * static_cast<int>(b.points.size());
+  EXPECT_LE(located, 12) << "the fold took " << located << " secant iterates";
+}
