@@ -129,6 +129,18 @@ TEST(Readme, FreightCarDampingLowersTheCriticalSpeed) {
     v.push_back(h.p);
   }
   EXPECT_TRUE(quoted(format("(%.2f, %.2f, %.2f and %.2f ft/s at 1, 10, 100 and 1000 times", v[0], v[1], v[2], v[3])));
+  // And with the warp spring stiffened (the warp friction locked: a rigid truck).
+  std::vector<double> w;
+  double f = 0.0;
+  for (const char* kw : {"3.81e7", "3.81e8", "3.81e9"}) {
+    auto c = analysis::load_case(case_path("freight_car_light.ini"), {std::string("K_w=") + kw});
+    const model::HopfPoint h = model::linear_hopf(c.model, 1.0, 400.0);
+    ASSERT_TRUE(h.found) << kw;
+    w.push_back(h.p);
+    f = h.w / (2.0 * M_PI);
+  }
+  EXPECT_TRUE(quoted(format("linear critical speed to %.2f, %.2f and %.2f ft/s at 10, 100 and 1000 times K_w, at %.2f Hz", w[0],
+                            w[1], w[2], f)));
 }
 
 TEST(Readme, FreightCarRandomTable) {
