@@ -52,6 +52,33 @@ TEST(Hunting, RayleighTable41Rates) {
   EXPECT_TRUE(s.stable);
 }
 
+TEST(Hunting, InverseIterationFindsTheQrEigenvalueNearAShift) {
+  // model::eigenvalue_near (Table 4-1's perturbed critical eigenvalues) against Eigen's QR on a
+  // non-normal 18 x 18 matrix S D S^-1: from a shift next to each eigenvalue it converges to
+  // that eigenvalue; from a shift halfway between the pair +-5j (every other eigenvalue at least
+  // 10 away) it reports no fast convergence: two equal rivals.
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(18, 18);
+  D(0, 1) = 5.0, D(1, 0) = -5.0;  // +-5j
+  for (int k = 2; k < 18; k += 2) {
+    const double re = -10.0 - k, im = k % 4 == 0 ? 0.0 : 3.0 + k;
+    D(k, k) = D(k + 1, k + 1) = re;
+    D(k, k + 1) = im, D(k + 1, k) = -im;
+    if (im == 0.0) D(k + 1, k + 1) = re - 0.5;  // two real eigenvalues
+  }
+  std::srand(7);
+  const Eigen::MatrixXd S = Eigen::MatrixXd::Identity(18, 18) + 0.2 * Eigen::MatrixXd::Random(18, 18);
+  const Eigen::MatrixXd A = S * D * S.inverse();
+  const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
+  for (int i = 0; i < ev.size(); ++i) {
+    const model::cplx lam = ev(i);
+    const std::optional<model::cplx> near = model::eigenvalue_near(A, lam + 1e-4, Eigen::VectorXcd::Ones(18));
+    ASSERT_TRUE(near.has_value()) << lam;
+    EXPECT_LT(std::abs(*near - lam), 1e-11 * (1.0 + std::abs(lam))) << lam << " vs " << *near;
+  }
+  const auto r = model::eigenvalue_near(A, 0.0, Eigen::VectorXcd::Ones(18));
+  EXPECT_FALSE(r.has_value()) << "gave " << (r ? *r : model::cplx());
+}
+
 TEST(Hunting, TimeReversedRayleighIsUnstable) {
   // y'' + 2 zeta (1 - alpha y'^2) y' + y = 0 has an unstable cycle of the same amplitude (section 14):
   // the same model at negative weight, built here by flipping the signs of C and b.
