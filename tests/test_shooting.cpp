@@ -1,6 +1,7 @@
 // Exact periodic orbits by shooting: published periods, closed-form orbits, Floquet multipliers
 // from Liouville's formula, the two monodromy methods against each other, and the wheelset's
 // exact fold bracketed by fixed-speed simulations.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -185,6 +186,46 @@ TEST(Shooting, SensitivitiesAndDifferencesAgreeThroughEvents) {
   fd.set_state_scale(sh.orbit->state_scale());  // difference steps 3e-5 of each state's size
   const core::MatrixXd Pd = fd.monodromy(*x);
   EXPECT_LT((Ps - Pd).cwiseAbs().maxCoeff(), 5e-6 * Ps.cwiseAbs().maxCoeff()) << Ps << "\n\n" << Pd;
+}
+
+TEST(Shooting, AdamsAndBdfGiveTheSameFlangeCycle) {
+  // [simulate] shoot_method = adams: the Table 2-1 wheelset's flange cycle at 140 ft/s by
+  // CVODES's Adams method against BDF (two integrators): the same period to 1e-8, the same start
+  // state to 1e-6 of its size and the same multipliers to 2e-5 (0.24520 against 0.24519; Adams's
+  // trivial multiplier is the less accurate of the two at rtol 1e-10).
+  auto c = analysis::load_case(std::string(DFCONT_SOURCE_DIR) + "/cases/wheelset_deadband.ini",
+                               {"simulate.shoot_method=adams"});
+  ASSERT_TRUE(c.sim.shoot_adams);
+  c.hunting->quiet = true;
+  const auto df = analysis::trace_hunting(c.model, *c.hunting);
+  const problems::LimitCycle lc(c.model, 0);
+  const core::Row* start = nullptr;
+  for (const auto* r : df.points())
+    if (r->spectrum.stable() && (!start || std::fabs(r->x(lc.ip()) - 140) < std::fabs(start->x(lc.ip()) - 140))) start = r;
+  ASSERT_TRUE(start);
+  core::VectorXd x[2];
+  core::MatrixXd P[2];
+  for (const bool adams : {false, true}) {
+    analysis::ShootOptions so;
+    so.adams = adams;
+    analysis::Shooter sh(c.model, so, nullptr, simulation::HybridOde::Continued::parameter);
+    const auto xc = sh.correct(sh.from_harmonic(lc.X(start->x), start->x(lc.iw()), 140.0));
+    ASSERT_TRUE(xc) << (adams ? "adams" : "bdf");
+    x[adams] = *xc;
+    P[adams] = sh.orbit->monodromy(*xc);
+  }
+  const int iT = static_cast<int>(x[0].size()) - 2;  // unknowns: states, period, speed
+  EXPECT_NEAR(x[1](iT), x[0](iT), 1e-8 * x[0](iT));
+  EXPECT_LT((x[1] - x[0]).head(iT).cwiseAbs().maxCoeff(), 1e-6 * x[0].head(iT).cwiseAbs().maxCoeff());
+  // The multipliers, sorted by modulus (the trivial one among them).
+  std::vector<double> mod[2];
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::VectorXcd ev = Eigen::EigenSolver<core::MatrixXd>(P[k], false).eigenvalues();
+    for (int i = 0; i < ev.size(); ++i) mod[k].push_back(std::abs(ev(i)));
+    std::sort(mod[k].begin(), mod[k].end());
+  }
+  for (std::size_t i = 0; i < mod[0].size(); ++i) EXPECT_NEAR(mod[1][i], mod[0][i], 2e-5) << i;  // 1.0e-5 measured
+  EXPECT_NEAR(mod[1].back(), 1.0, 1e-5);  // the trivial multiplier: 4.7e-6 off (BDF 5.9e-7)
 }
 
 namespace {

@@ -32,6 +32,10 @@ int main() {
   const auto exact = analysis::shoot_hunting(c.model, *c.hunting, df, shoot);
   const double shoot_ms = 1000.0 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   const double exact_critical = exact.number("exact_critical_speed");
+  shoot.adams = true;  // [simulate] shoot_method = adams
+  const std::clock_t c1 = std::clock();
+  const auto exact_adams = analysis::shoot_hunting(c.model, *c.hunting, df, shoot);
+  const double adams_ms = 1000.0 * static_cast<double>(std::clock() - c1) / CLOCKS_PER_SEC;
 
   c.sim.ramp_rates = {0.5, 0.25, 0.125};
   t0 = std::chrono::steady_clock::now();
@@ -71,11 +75,14 @@ int main() {
   std::printf("%-44s %12.3f %12.2f %10.1f\n", "DF locus (continuation, lowest fold)", df.number("nonlinear_critical_speed"), df_ms, 1.0);
   std::printf("%-44s %12.3f %12.2f %10.1f  (%zu orbits, CPU)\n", "exact orbits (shooting, lowest fold)", exact_critical,
               shoot_ms, shoot_ms / df_ms, exact.points().size());
+  std::printf("%-44s %12.3f %12.2f %10.1f  (%zu orbits, CPU)\n", "exact orbits, Adams (shoot_method = adams)",
+              exact_adams.number("exact_critical_speed"), adams_ms, adams_ms / df_ms, exact_adams.points().size());
   std::printf("%-44s %12.3f %12.2f %10.1f  (bias %+.3f %%)\n", "simulated ramp-down, 3 rates, rate -> 0", ramp_critical,
               ramp_ms, ramp_ms / df_ms, 100.0 * (ramp_critical / exact_critical - 1.0));
   std::printf("%-44s %12.3f %12.2f %10.1f\n", "simulated grid, 2 ft/s steps x 5 amplitudes", grid_critical, grid_ms,
               grid_ms / df_ms);
-  std::printf("exact branch CPU %.2f s against the issue's target of 2 s\n", shoot_ms / 1000.0);
+  std::printf("exact branch CPU %.2f s (BDF), %.2f s (Adams) against the issue's target of 2 s\n", shoot_ms / 1000.0,
+              adams_ms / 1000.0);
   std::printf("(grid: %d fixed-speed runs until the first speed that hunts from some start; it stops scanning\n"
               " there, so a full grid over the speed range would cost more)\n", runs);
   return 0;

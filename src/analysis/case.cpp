@@ -23,6 +23,7 @@ SimSettings SimSettings::read(io::CaseConfig& cfg) {
   s.ramp_stop = cfg.num(k + "ramp_stop", s.ramp_stop);
   s.shoot_rtol = cfg.num(k + "shoot_rtol", s.shoot_rtol);
   s.shoot_max_points = cfg.integer(k + "shoot_max_points", s.shoot_max_points);
+  s.shoot_adams = cfg.choice(k + "shoot_method", {"bdf", "adams"}, "bdf") == "adams";
   for (double h : cfg.list(k + "harmonics", std::vector<double>{})) {
     cfg.require(h >= 1 && h <= 200 && h == std::floor(h), k + "harmonics", h, "must be whole numbers in [1, 200]");
     s.harmonics.push_back(static_cast<int>(h));

@@ -91,6 +91,7 @@ const std::map<std::string, Doc>& docs() {
       {"simulate.harmonics", {"-", "harmonic-balance orders validate compares with the exact folds"}},
       {"simulate.shoot_rtol", {"-", "CVODES relative tolerance of the exact periodic orbits (shoot, validate)"}},
       {"simulate.shoot_max_points", {"-", "exact periodic orbits per direction (shoot, validate)"}},
+      {"simulate.shoot_method", {"-", "CVODES method of the exact periodic orbits: bdf (default) or adams (shoot, validate)"}},
       {"model.type", {"-", "wheelset_deadband | wheelset_geometry | rayleigh | matrix | vehicle"}},
       {"model.name", {"-", "model name in the outputs"}},
       {"model.units", {"-", "the unit system, as text for the outputs"}},

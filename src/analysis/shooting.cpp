@@ -44,6 +44,7 @@ Shooter::Shooter(const model::Model& m, const ShootOptions& o, const simulation:
   s.flow.derivatives = o.derivatives;
   s.flow.integrator.rtol = o.rtol;
   s.flow.integrator.atol = o.atol;
+  s.flow.integrator.adams = o.adams;
   s.flow.integrator.stability_limit_detection = true;
   s.states = state_names(m, ode);
   s.recorded = m.n();

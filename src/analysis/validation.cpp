@@ -255,6 +255,7 @@ ShootOptions exact_branch(Validation& v, const SimSettings& s, Shoot&& shoot) {
   so.quiet = s.quiet;
   so.rtol = s.shoot_rtol;
   so.steps.max_points = s.shoot_max_points;
+  so.adams = s.shoot_adams;
   progress(s, "exact periodic orbits by shooting from the DF branch");
   const auto t0 = std::chrono::steady_clock::now();
   v.exact = shoot(so);

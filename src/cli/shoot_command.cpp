@@ -33,6 +33,7 @@ int run_shoot(const std::vector<std::string>& args) {
   analysis::Case c = analysis::load_case(a->case_path, a->sets);
   so.rtol = a->vm.count("rtol") ? a->vm["rtol"].as<double>() : c.sim.shoot_rtol;
   so.steps.max_points = a->vm.count("max-points") ? a->vm["max-points"].as<int>() : c.sim.shoot_max_points;
+  so.adams = c.sim.shoot_adams;
   if (analysis.empty()) analysis = c.hunting ? "hunting" : "forced";
   if (analysis != "hunting" && analysis != "forced")
     throw Error("--analysis '" + analysis + "' must be hunting or forced");

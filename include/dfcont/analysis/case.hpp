@@ -28,9 +28,11 @@ struct SimSettings {
   std::vector<int> harmonics;      // validate: harmonic-balance orders compared with the exact folds
   double shoot_rtol = 1e-10;       // exact periodic orbits (shoot, validate): CVODES relative tolerance
   int shoot_max_points = 300;      // and their point budget per direction
+  bool shoot_adams = false;        // and their method (shoot_method = bdf | adams)
   bool quiet = false;
   // [simulate] keys: rtol, atol, method (bdf | adams), friction (events | regularised), eps,
-  // max_periods, tol, floquet, ramp_rates, sweep_points, harmonics, shoot_rtol, shoot_max_points.
+  // max_periods, tol, floquet, ramp_rates, sweep_points, harmonics, shoot_rtol, shoot_max_points,
+  // shoot_method (bdf | adams).
   // Every key has a default.
   static SimSettings read(io::CaseConfig& cfg);
 };

@@ -20,6 +20,9 @@ struct ShootOptions {
   int segments = 1;
   simulation::Derivatives derivatives = simulation::Derivatives::sensitivities;
   double rtol = 1e-10, atol = 1e-13;
+  // CVODES's Adams method instead of BDF: about half the cost on the Table 2-1 wheelset, where
+  // the contact springs are not stiff enough to need BDF.
+  bool adams = false;
   // Arclength steps in scaled unknowns, residual tolerance (relative to each state's size).
   core::Options steps = core::Options::steps(0.05, 0.4, 1e-8, 300);
   bool quiet = false;
