@@ -142,6 +142,9 @@ struct Placed {
   const core::Row* row;
   int part;
 };
+// A located fold of a branch (a jump of a forced response is one).
+bool at_fold(const core::Row& row) { return row.label == "fold" || row.label == "jump_up" || row.label == "jump_down"; }
+
 std::vector<Placed> place(const core::BranchRecord& r, int branch, const std::string& order_by) {
   std::vector<const core::Row*> rows;
   for (const auto& row : r.rows)
@@ -152,8 +155,7 @@ std::vector<Placed> place(const core::BranchRecord& r, int branch, const std::st
   std::vector<Placed> out;
   int part = 0;
   for (const core::Row* row : rows) {
-    const bool fold = row->label == "fold" || row->label == "jump_up" || row->label == "jump_down";
-    if (fold) ++part;
+    if (at_fold(*row)) ++part;
     else out.push_back({row, part});
   }
   return out;
@@ -232,9 +234,7 @@ void compare(ValidationPoint& vp, const Shooter& sh, const std::optional<core::V
 
 // A located fold, jump or change of stability of the DF branch: where its critical eigenvalue
 // crosses zero, so neither stable nor unstable.
-bool marginal(const core::Row& row) {
-  return row.label == "fold" || row.label == "jump_up" || row.label == "jump_down" || row.label == "stability_change";
-}
+bool marginal(const core::Row& row) { return at_fold(row) || row.label == "stability_change"; }
 
 // DF points picked along a placed DF branch (n spread, plus those next to each fold).
 std::vector<std::size_t> picks(const std::vector<Placed>& df, int n) {

@@ -104,12 +104,12 @@ std::string report_md(const std::string& case_path, const model::Model& m, const
          analysis::df_stability(p) + " | " + (cmp ? (p.exact_stable ? "stable" : "unstable") : "-") + " | " +
          g(p.max_multiplier, 4) + " | " + p.verdict + (p.reason.empty() ? "" : " (" + p.reason + ")") + " |\n";
   }
-  int stable_pts = 0, unstable_pts = 0, fold_pts = 0;
+  int stable_pts = 0, unstable_pts = 0, marginal_pts = 0;
   for (const auto& p : v.points)
-    if (p.verdict != "not comparable") (p.df_marginal ? fold_pts : p.df_stable ? stable_pts : unstable_pts)++;
+    if (p.verdict != "not comparable") (p.df_marginal ? marginal_pts : p.df_stable ? stable_pts : unstable_pts)++;
   s += "\nCompared with an exact orbit: " + std::to_string(v.comparable) + " of " + std::to_string(v.points.size()) +
        " DF points (" + std::to_string(stable_pts) + " DF-stable, " + std::to_string(unstable_pts) +
-       " DF-unstable" + (fold_pts ? ", " + std::to_string(fold_pts) + " DF-marginal, stability not compared" : "") +
+       " DF-unstable" + (marginal_pts ? ", " + std::to_string(marginal_pts) + " DF-marginal, stability not compared" : "") +
        "); they agree (same stability where the DF is not marginal, errors within " + pct(analysis::kAgree) + ") at " +
        std::to_string(v.agreements) + ". Amplitude error: max " + pct(v.max_amplitude_error) + ", median " +
        pct(v.median_amplitude_error);

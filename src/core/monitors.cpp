@@ -59,8 +59,8 @@ class Bound : public Monitor {
   bool stops() const override { return true; }
   std::string stop_reason(const Sample& b) const override { return "reached " + name_ + " = " + fmt(edge(b)); }
   double edge(const Sample& b) const { return b.x(i_) < lo_ ? lo_ : hi_; }
+  // To 1e-9 of the step's span: 1e-12 absolute is below the corrector's own accuracy.
   double tolerance(double ga, double gb) const override { return std::max(1e-12, 1e-9 * std::max(std::fabs(ga), std::fabs(gb))); }
-  double bracket() const override { return 1e-12; }
 
  private:
   int i_;
