@@ -27,6 +27,7 @@ KeyLocator::KeyLocator(const std::string& path) : path_(path) {
     if (t.empty() || t[0] == '#' || t[0] == ';') continue;
     if (t[0] == '[') {
       section = trim(t.substr(1, t.find(']') == std::string::npos ? std::string::npos : t.find(']') - 1));
+      sections_.emplace(section, no);
       continue;
     }
     const auto eq = t.find('=');
@@ -35,6 +36,12 @@ KeyLocator::KeyLocator(const std::string& path) : path_(path) {
     const std::string comment = hash == std::string::npos ? "" : trim(t.substr(hash + 1));
     lines_[(section.empty() ? "" : section + ".") + trim(t.substr(0, eq))] = {no, comment};
   }
+}
+
+std::string KeyLocator::where_section(const std::string& section) const {
+  const auto it = sections_.find(section);
+  if (it == sections_.end()) return "command line: [" + section + "]";
+  return "case file " + path_ + " line " + std::to_string(it->second) + ": [" + section + "]";
 }
 
 std::string KeyLocator::where(const std::string& key) const {

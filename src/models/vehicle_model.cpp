@@ -222,7 +222,7 @@ void Definition::read_connection(io::CaseConfig& cfg, const std::string& section
     }();
     std::set<std::string> given;
     for (const auto& [k, v] : sec.left()) given.insert(k);
-    require_element_keys(c.kind, given, keys_.where(section) + "]");
+    require_element_keys(c.kind, given, keys_.where_section(section));
     for (const auto& kv : sec.left()) {
       const std::string& k = kv.first;
       const std::string& v = kv.second;
@@ -454,7 +454,7 @@ model::Model Definition::build(const core::ParameterSet& values) {
     try {
       t.element = elements::make_element(es.kind, es.name, es.params);
     } catch (const Error& err) {
-      throw Error(keys_.where("connection." + es.name) + "]: " + err.what());
+      throw Error(keys_.where_section("connection." + es.name) + ": " + err.what());
     }
     t.c = vec(&ElementSnap::c, e, "input c", dofs_);
     t.d = vec(&ElementSnap::d, e, "input d", dofs_);

@@ -21,10 +21,12 @@ class KeyLocator {
   explicit KeyLocator(const std::string& path);
   std::string where(const std::string& key) const;   // key = "section.key"
   std::string comment(const std::string& key) const;  // "" when none
+  std::string where_section(const std::string& section) const;  // "case file X line N: [section]"
 
  private:
   std::string path_;
   std::map<std::string, std::pair<int, std::string>> lines_;
+  std::map<std::string, int> sections_;  // header line of each section
 };
 
 class SymbolTable;
