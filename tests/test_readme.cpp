@@ -119,22 +119,46 @@ TEST(Readme, FreightCarTable) {
   EXPECT_TRUE(quoted(format("folds at %.2f and %.2f ft/s (the lowest", lf[1]->values[kv], lf[2]->values[kv])));
 }
 
-TEST(Readme, FreightCarDampingLowersTheCriticalSpeed) {
-  // The Fig. 5-14 row: the light car's linear critical speed with its viscous dampers scaled.
-  std::vector<double> v;
-  for (const char* scale : {"1", "10", "100", "1000"}) {
-    auto c = analysis::load_case(case_path("freight_car_light.ini"), {std::string("viscous=") + scale});
-    const model::HopfPoint h = model::linear_hopf(c.model, 1.0, 400.0);
-    ASSERT_TRUE(h.found) << scale;
-    v.push_back(h.p);
+TEST(Readme, FreightCarFrictionLoci) {
+  // The Fig. 5-14 row: cases/freight_car_light_friction.ini's DF locus, its sensitivity to the
+  // series stiffness, and the rigid-friction car's warp figures (the warp friction locked).
+  auto c = analysis::load_hunting_case(case_path("freight_car_light_friction.ini"));
+  c.options.quiet = true;
+  const auto r = analysis::trace_hunting(c.model, c.options);
+  const core::Scalar* lin = r.result("linear_critical_speed");
+  EXPECT_TRUE(lin && !lin->value);  // written as null: no crossing in [1, 400]
+  std::vector<const core::Row*> fold[2], change[2];
+  for (const auto& sp : r.specials) {
+    const core::Row& row = r.rows[sp.row];
+    if (row.branch < 0 || row.branch > 1) continue;
+    if (sp.kind == core::SpecialKind::fold) fold[row.branch].push_back(&row);
+    if (sp.kind == core::SpecialKind::stability_change) change[row.branch].push_back(&row);
   }
-  EXPECT_TRUE(quoted(format("(%.2f, %.2f, %.2f and %.2f ft/s at 1, 10, 100 and 1000 times", v[0], v[1], v[2], v[3])));
-  // And with the warp spring stiffened (the warp friction locked: a rigid truck).
+  ASSERT_EQ(fold[0].size(), 1u);
+  ASSERT_EQ(fold[1].size(), 1u);
+  ASSERT_EQ(change[0].size(), 2u);
+  ASSERT_EQ(change[1].size(), 2u);
+  auto v = [&](const core::Row* row, const char* col) { return row->values[static_cast<std::size_t>(r.column(col))]; };
+  EXPECT_TRUE(quoted(format("the lowest fold at %.2f ft/s (A = %.4f ft, %.2f rad/s), stable from %.2f to %.2f ft/s with the "
+                            "front truck on its flange (A = %.4f ft, %.2f rad/s at the top)",
+                            v(fold[1][0], "V"), v(fold[1][0], "amplitude"), v(fold[1][0], "omega"), v(change[1][0], "V"),
+                            v(change[1][1], "V"), v(change[1][1], "amplitude"), v(change[1][1], "omega"))));
+  EXPECT_DOUBLE_EQ(r.number("nonlinear_critical_speed"), v(fold[1][0], "V"));
+  EXPECT_TRUE(quoted(format("folds at %.2f ft/s and is stable from %.2f to %.2f ft/s with the rear truck", v(fold[0][0], "V"),
+                            v(change[0][0], "V"), v(change[0][1], "V"))));
+  std::vector<double> lowest;
+  for (const char* s : {"5", "10", "20", "50"}) {
+    auto k = analysis::load_hunting_case(case_path("freight_car_light_friction.ini"), {std::string("series=") + s});
+    k.options.quiet = true;
+    lowest.push_back(analysis::trace_hunting(k.model, k.options).number("nonlinear_critical_speed"));
+  }
+  EXPECT_TRUE(quoted(format("the lowest fold is at %.2f, %.2f, %.2f and %.2f ft/s for 5, 10, 20 and 50 times", lowest[0], lowest[1],
+                            lowest[2], lowest[3])));
   std::vector<double> w;
   double f = 0.0;
   for (const char* kw : {"3.81e7", "3.81e8", "3.81e9"}) {
-    auto c = analysis::load_case(case_path("freight_car_light.ini"), {std::string("K_w=") + kw});
-    const model::HopfPoint h = model::linear_hopf(c.model, 1.0, 400.0);
+    auto l = analysis::load_case(case_path("freight_car_light.ini"), {std::string("K_w=") + kw});
+    const model::HopfPoint h = model::linear_hopf(l.model, 1.0, 400.0);
     ASSERT_TRUE(h.found) << kw;
     w.push_back(h.p);
     f = h.w / (2.0 * M_PI);

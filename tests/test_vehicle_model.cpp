@@ -8,6 +8,8 @@
 #include "dfcont/analysis/case.hpp"
 #include "dfcont/analysis/hunting.hpp"
 #include "dfcont/models/builtin_models.hpp"
+#include "dfcont/problems/limit_cycle.hpp"
+#include "dfcont/simulation/steady_state.hpp"
 #include "test_util.hpp"
 
 using namespace dfcont;
@@ -150,6 +152,11 @@ TEST(VehicleModel, ErrorsGiveTheCaseFileLine) {
   const std::string path = ::testing::TempDir() + "/vehicle_bad.ini";
   std::ofstream(path) << "[model]\ntype = vehicle\n[parameters]\nV = 10\nm = 2\nk = 5*mm\n[body.b]\ndofs = y\nmass = m\n";
   EXPECT_TRUE(test::throws_with([&] { analysis::load_case(path, {}); }, {path, "line 6", "parameters.k", "'mm'"}));
+  // An element parameter out of its domain: the connection's section header, with its line.
+  const std::string bad = ::testing::TempDir() + "/vehicle_bad_element.ini";
+  std::ofstream(bad) << "[model]\ntype = vehicle\n[parameters]\nV = 10\nm = 2\n[body.b]\ndofs = y\nmass = m\n"
+                        "[connection.f]\nkind = jenkins\nz = y\nK = 5\npsi0 = 0\n";
+  EXPECT_TRUE(test::throws_with([&] { analysis::load_case(bad, {}); }, {bad, "line 9: [connection.f]", "'psi0' = 0", "> 0"}));
 }
 
 TEST(VehicleModel, ALinearVerticalLocusHasNoFoldsOfItsOwn) {
@@ -167,4 +174,62 @@ TEST(VehicleModel, ALinearVerticalLocusHasNoFoldsOfItsOwn) {
     EXPECT_GT(f.A, 0.028);  // beyond flange onset of the leading wheelset (0.03 ft at the axle)
     EXPECT_GT(std::fabs(f.x - r.number("linear_critical_speed")), 1.0);
   }
+}
+
+namespace {
+// The friction car's DF locus from one start amplitude (its lowest fold and the branch's rows).
+core::BranchRecord friction_locus(const std::vector<std::string>& sets) {
+  auto c = analysis::load_hunting_case(case_path("freight_car_light_friction.ini"), sets);
+  c.options.quiet = true;
+  return analysis::trace_hunting(c.model, c.options);
+}
+}  // namespace
+
+TEST(VehicleModel, FrictionLocusScalesWithTheFrictionLevel) {
+  // Below flange contact every nonlinear element of cases/freight_car_light_friction.ini is a
+  // series spring and slider whose breakout deflection psi0 is proportional to the friction
+  // level, and a Jenkins element's describing function depends on A / psi0 only. Halving every
+  // friction therefore maps each DF cycle onto one of half the amplitude at the same speed and
+  // frequency (the flange, at 0.03 ft, is not reached on either side): the fold must move by
+  // no more than its location tolerance and its amplitude must halve.
+  const auto full = test::specials(friction_locus({"hunting.A_start=0.025"}), "V", {core::SpecialKind::fold});
+  const auto half = test::specials(friction_locus({"friction=0.5", "hunting.A_start=0.0125"}), "V", {core::SpecialKind::fold});
+  ASSERT_EQ(full.size(), 1u);
+  ASSERT_EQ(half.size(), 1u);
+  EXPECT_LT(full[0].A, 0.025);
+  EXPECT_NEAR(half[0].x, full[0].x, 1e-7 * full[0].x);
+  EXPECT_NEAR(half[0].w, full[0].w, 1e-7 * full[0].w);
+  EXPECT_NEAR(half[0].A, 0.5 * full[0].A, 1e-6 * full[0].A);
+}
+
+TEST(VehicleModel, FrictionCarFlangeCycleIsAnOrbitOfTheExactModel) {
+  // The stable DF cycle with the front truck on its flange at about 81 ft/s, checked against the
+  // exact equations (SUNDIALS, stick-slip and flange events): started on the DF orbit, the
+  // simulation settles on a periodic orbit, the front truck's half peak-to-peak within 1 % of the
+  // DF's first-harmonic amplitude (0.1 % measured), the rear truck's within 6 % (-4 %), the
+  // frequency within 4 % (+2.6 %).
+  auto c = analysis::load_case(case_path("freight_car_light_friction.ini"), {"hunting.A_start=0.025"});
+  c.hunting->quiet = true;
+  const auto r = analysis::trace_hunting(c.model, *c.hunting);
+  const problems::LimitCycle lc(c.model, c.hunting->ref_dof);
+  const core::Row* best = nullptr;
+  for (const auto* p : r.points())
+    if (p->spectrum.stable() && (!best || std::fabs(p->x(lc.ip()) - 81.0) < std::fabs(best->x(lc.ip()) - 81.0))) best = p;
+  ASSERT_TRUE(best);
+  const double V = best->x(lc.ip()), w = best->x(lc.iw());
+  ASSERT_NEAR(V, 81.0, 1.0);
+  const model::VectorXcd X = lc.X(best->x);
+  const int tf = 0, tr = 3;  // y_TF, y_TR
+  ASSERT_GT(std::abs(X(tf)), 0.03);  // on the flange
+  model::Model m = c.model;
+  m.set_parameter_value(V);
+  simulation::HybridOde ode(m, c.sim.ode);
+  simulation::SteadyOptions so;
+  so.period = 2.0 * M_PI / w;
+  so.max_periods = 200;
+  const auto s = simulation::run_to_steady(ode, 0.0, ode.harmonic_state(X, w, 0.0), so);
+  ASSERT_EQ(s.outcome, "periodic");
+  EXPECT_NEAR(s.amplitude[tf], std::abs(X(tf)), 0.01 * std::abs(X(tf)));
+  EXPECT_NEAR(s.amplitude[tr], std::abs(X(tr)), 0.06 * std::abs(X(tr)));
+  EXPECT_NEAR(s.frequency, w, 0.04 * w);
 }
