@@ -54,22 +54,32 @@ int HybridOde::friction_of(int e) const {
 }
 
 void HybridOde::evaluate(double t, const double* y) {
-  if (const double p = parameter(t); !(p == mats_p_)) {  // the matrices and M's factors, once per parameter value
-    m_.at(p, mats_);
-    lu_.compute(mats_.M);
-    mats_p_ = p;
+  if (const double p = parameter(t); !(p == at_[static_cast<std::size_t>(cur_)].p)) {
+    int hit = -1;
+    for (int i = 0; i < static_cast<int>(at_.size()); ++i)
+      if (at_[static_cast<std::size_t>(i)].p == p) hit = i;
+    if (hit < 0) {  // computed once per parameter value, into the oldest slot
+      hit = oldest_;
+      oldest_ = (oldest_ + 1) % static_cast<int>(at_.size());
+      AtParameter& a = at_[static_cast<std::size_t>(hit)];
+      m_.at(p, a.mats);
+      a.lu.compute(a.mats.M);
+      a.p = p;
+      a.stuck_valid = false;
+    }
+    cur_ = hit;
   }
   const int ni = m_.ni();
   u_.resize(ni), ud_.resize(ni), udd_.resize(ni);
   for (int k = 0; k < ni; ++k) {
     if (in_.signal) {
-      const double sk = in_.shape[static_cast<std::size_t>(k)], tk = t - mats_.lag(k);
+      const double sk = in_.shape[static_cast<std::size_t>(k)], tk = t - mats().lag(k);
       u_(k) = sk * in_.signal->value(tk);
       ud_(k) = sk * in_.signal->rate(tk);
       udd_(k) = 0.0;  // piecewise-linear path
       continue;
     }
-    const double ph = in_.w * (t - mats_.lag(k)), a = in_.AR * in_.shape[static_cast<std::size_t>(k)];
+    const double ph = in_.w * (t - mats().lag(k)), a = in_.AR * in_.shape[static_cast<std::size_t>(k)];
     u_(k) = a * std::cos(ph);
     ud_(k) = -a * in_.w * std::sin(ph);
     udd_(k) = -in_.w * in_.w * u_(k);
@@ -77,11 +87,14 @@ void HybridOde::evaluate(double t, const double* y) {
   const Eigen::Map<const VectorXd> q(y, n_), v(y + n_, n_);
   const std::size_t ne = m_.elements.size();
   z_.resize(static_cast<int>(ne)), zd_.resize(static_cast<int>(ne));
-  R_ = mats_.Bu * u_ + mats_.Bd * ud_ - mats_.C * v - mats_.K * q;
+  R_.noalias() = mats().Bu * u_;  // term by term: no temporaries on every right-hand side
+  R_.noalias() += mats().Bd * ud_;
+  R_.noalias() -= mats().C * v;
+  R_.noalias() -= mats().K * q;
   for (std::size_t e = 0; e < ne; ++e) {
     const int ie = static_cast<int>(e);
-    z_(ie) = mats_.c[e].dot(q) + mats_.d[e].dot(v) + mats_.g[e].dot(u_) + mats_.gd[e].dot(ud_);
-    zd_(ie) = mats_.c[e].dot(v) + mats_.g[e].dot(ud_);  // d = gd = 0 for laws that use it
+    z_(ie) = mats().c[e].dot(q) + mats().d[e].dot(v) + mats().g[e].dot(u_) + mats().gd[e].dot(ud_);
+    zd_(ie) = mats().c[e].dot(v) + mats().g[e].dot(ud_);  // d = gd = 0 for laws that use it
     const auto& el = *m_.elements[e].element;
     double f;
     if (const int fi = friction_of(ie); fi >= 0) {
@@ -91,28 +104,34 @@ void HybridOde::evaluate(double t, const double* y) {
     } else {
       f = el.force(z_(ie), zd_(ie), state_of_[e] >= 0 ? y + 2 * n_ + state_of_[e] : nullptr);
     }
-    R_ -= f * mats_.b[e];
+    R_ -= f * mats().b[e];
   }
 
 }
 
 // Stuck Coulomb parts: constraints c_e.q'' + g_e.u'' = 0 with forces lambda_e along b_e:
 // (C_S M^-1 B_S) lambda = C_S M^-1 R + G_S u''. (R excludes their friction: mode 0 adds nothing.)
-HybridOde::StuckSet HybridOde::stuck_set() const {
-  StuckSet st;
+const HybridOde::StuckSet& HybridOde::stuck_set() {
+  thread_local std::vector<std::size_t> parts;
+  parts.clear();
   for (std::size_t i = 0; i < frictions_.size(); ++i)
-    if (frictions_[i].mode == 0) st.parts.push_back(i);
+    if (frictions_[i].mode == 0) parts.push_back(i);
+  AtParameter& slot = at_[static_cast<std::size_t>(cur_)];
+  StuckSet& st = slot.stuck;
+  if (slot.stuck_valid && parts == st.parts) return st;
+  st.parts = parts;
+  slot.stuck_valid = true;
   const int k = static_cast<int>(st.parts.size());
   if (k == 0) return st;
   MatrixXd Bs(n_, k);
   st.C.resize(k, n_);
   for (int j = 0; j < k; ++j) {
     const auto e = static_cast<std::size_t>(frictions_[st.parts[static_cast<std::size_t>(j)]].e);
-    Bs.col(j) = mats_.b[e];
-    st.C.row(j) = mats_.c[e].transpose();
+    Bs.col(j) = mats().b[e];
+    st.C.row(j) = mats().c[e].transpose();
   }
   st.B = Bs;
-  st.MinvB = lu_.solve(Bs);
+  st.MinvB = lu().solve(Bs);
   // Two stuck parts on the same relative motion (the freight car's two vertical frictions on
   // d phi_C) make C M^-1 B singular: the minimum-norm forces share the load and keep the motion.
   st.W.compute(st.C * st.MinvB);
@@ -120,16 +139,16 @@ HybridOde::StuckSet HybridOde::stuck_set() const {
 }
 
 void HybridOde::solve_stuck() {
-  const StuckSet st = stuck_set();
+  const StuckSet& st = stuck_set();
   if (!st.parts.empty()) {
     VectorXd gs(static_cast<int>(st.parts.size()));
     for (std::size_t j = 0; j < st.parts.size(); ++j)
-      gs(static_cast<int>(j)) = mats_.g[static_cast<std::size_t>(frictions_[st.parts[j]].e)].dot(udd_);
-    const VectorXd lam = st.W.solve(st.C * lu_.solve(R_) + gs);
+      gs(static_cast<int>(j)) = mats().g[static_cast<std::size_t>(frictions_[st.parts[j]].e)].dot(udd_);
+    const VectorXd lam = st.W.solve(st.C * lu().solve(R_) + gs);
     for (std::size_t j = 0; j < st.parts.size(); ++j) frictions_[st.parts[j]].lambda = lam(static_cast<int>(j));
     R_ -= st.B * lam;
   }
-  acc_ = lu_.solve(R_);
+  acc_ = lu().solve(R_);
 }
 
 void HybridOde::rhs(double t, const double* y, double* dy) {
@@ -153,8 +172,8 @@ bool HybridOde::jacobian(double t, const double* y, Eigen::MatrixXd& J) {
   solve_stuck();
   const int N = size();
   MatrixXd dR = MatrixXd::Zero(n_, N);  // d(force sum R)/dy, stuck friction forces excluded
-  dR.leftCols(n_) = -mats_.K;
-  dR.middleCols(n_, n_) = -mats_.C;
+  dR.leftCols(n_) = -mats().K;
+  dR.middleCols(n_, n_) = -mats().C;
   for (std::size_t e = 0; e < m_.elements.size(); ++e) {
     const int ie = static_cast<int>(e);
     const auto& el = *m_.elements[e].element;
@@ -172,19 +191,19 @@ bool HybridOde::jacobian(double t, const double* y, Eigen::MatrixXd& J) {
         fs = slope([&](double v) { sv = v; return el.force(z, zd, &sv); }, *st, zf);
       }
     }
-    const VectorXd& b = mats_.b[e];
-    dR.leftCols(n_) -= fz * b * mats_.c[e].transpose();
-    dR.middleCols(n_, n_) -= b * (fz * mats_.d[e] + fzd * mats_.c[e]).transpose();
+    const VectorXd& b = mats().b[e];
+    dR.leftCols(n_) -= fz * b * mats().c[e].transpose();
+    dR.middleCols(n_, n_) -= b * (fz * mats().d[e] + fzd * mats().c[e]).transpose();
     if (st) dR.col(2 * n_ + state_of_[e]) -= fs * b;
   }
   // Stuck parts: acc = M^-1 (R - B_S lambda(R)) is M^-1 (I - B_S W C_S M^-1) R + const.
-  MatrixXd dacc = lu_.solve(dR);
-  if (const StuckSet st = stuck_set(); !st.parts.empty()) dacc -= st.MinvB * st.W.solve(st.C * dacc);
+  MatrixXd dacc = lu().solve(dR);
+  if (const StuckSet& st = stuck_set(); !st.parts.empty()) dacc -= st.MinvB * st.W.solve(st.C * dacc);
   J = MatrixXd::Zero(N, N);
   J.block(0, n_, n_, n_).setIdentity();
   J.middleRows(n_, n_) = dacc;
   for (const auto& pl : plays_)
-    if (pl.mode != 0) J.block(2 * n_ + pl.state, n_, 1, n_) = mats_.c[static_cast<std::size_t>(pl.e)].transpose();
+    if (pl.mode != 0) J.block(2 * n_ + pl.state, n_, 1, n_) = mats().c[static_cast<std::size_t>(pl.e)].transpose();
   return true;
 }
 
@@ -250,7 +269,7 @@ void HybridOde::update_modes(double t, double* y, const int* found) {
     double& s = y[2 * n_ + pl.state];
     const auto e = static_cast<std::size_t>(pl.e);
     const double r = z_(pl.e) - s;
-    const double zdd = mats_.c[e].dot(acc_) + mats_.g[e].dot(udd_);
+    const double zdd = mats().c[e].dot(acc_) + mats().g[e].dot(udd_);
     const double tau = 1e-7 * (1.0 + std::fabs(t)), ahead = zd_(pl.e) + zdd * tau;
     if (pl.mode != 0) {
       if (found && found[base_p + 2 * static_cast<int>(i)] != 0 && ahead * pl.mode <= 0.0) pl.mode = 0;

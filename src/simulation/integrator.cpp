@@ -6,7 +6,9 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "dfcont/error.hpp"
 
@@ -18,6 +20,15 @@ namespace {
 struct UserData {
   HybridSystem* ode;
   bool parameter_column = false;
+  // The last Jacobian the sensitivities used: CVODES asks again at the same state for each
+  // sensitivity corrector iterate. Dropped at every event (the modes change, the state not).
+  struct {
+    bool valid = false;
+    double t = 0.0, p = 0.0;
+    std::vector<double> y;
+    Eigen::MatrixXd J;
+    Eigen::VectorXd dp;
+  } last;
 };
 
 // CVODES's own messages are dropped: a failure reaches the caller as a flag that advance() turns
@@ -97,13 +108,20 @@ int jac_cb(realtype t, N_Vector y, N_Vector, SUNMatrix Jm, void* data, N_Vector,
 }
 
 int sens_cb(int Ns, realtype t, N_Vector y, N_Vector, N_Vector* yS, N_Vector* ySdot, void* data, N_Vector, N_Vector) {
-  auto* ode = static_cast<UserData*>(data)->ode;
-  const bool with_p = static_cast<UserData*>(data)->parameter_column;
+  auto* ud = static_cast<UserData*>(data);
+  auto* ode = ud->ode;
+  const bool with_p = ud->parameter_column;
   try {
     const int N = ode->size();
-    Eigen::MatrixXd J;
-    Eigen::VectorXd dp;
-    jacobian(*ode, t, N_VGetArrayPointer(y), J, with_p ? &dp : nullptr);
+    const double* yy = N_VGetArrayPointer(y);
+    auto& c = ud->last;
+    if (!(c.valid && c.t == t && c.p == ode->continued() && std::equal(c.y.begin(), c.y.end(), yy))) {
+      jacobian(*ode, t, yy, c.J, with_p ? &c.dp : nullptr);
+      c.valid = true, c.t = t, c.p = ode->continued();
+      c.y.assign(yy, yy + N);
+    }
+    const Eigen::MatrixXd& J = c.J;
+    const Eigen::VectorXd& dp = c.dp;
     for (int k = 0; k < Ns; ++k) {
       const Eigen::Map<const Eigen::VectorXd> s(N_VGetArrayPointer(yS[k]), N);
       Eigen::Map<Eigen::VectorXd> ds(N_VGetArrayPointer(ySdot[k]), N);
@@ -278,6 +296,7 @@ void Integrator::advance(double t_out, bool stop_exactly) {
       CVodeGetRootInfo(impl_->mem, found.data());
       const Saltation sa = before_event(found, y_);
       ode_.update_modes(t_, y_.data(), found.data());
+      impl_->data.last.valid = false;
       after_event(sa);
       for (int i = 0; i < ode_.size(); ++i) N_VGetArrayPointer(impl_->y)[i] = y_[static_cast<std::size_t>(i)];
       if (CVodeReInit(impl_->mem, t_, impl_->y) < 0) throw Error("CVODES: reinitialisation after an event failed");

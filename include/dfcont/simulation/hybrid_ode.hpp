@@ -8,6 +8,8 @@
 // below F0 and slip otherwise; play operators (series spring-slider) are elastic or sliding;
 // kinks of position laws (deadband contact/release, stops) are located as roots. A regularised
 // mode (F0 tanh(z'/eps)) exists for comparison.
+#include <array>
+
 #include <Eigen/Dense>
 #include <limits>
 #include <memory>
@@ -127,7 +129,8 @@ class HybridOde : public HybridSystem {
     MatrixXd B, C, MinvB;
     Eigen::CompleteOrthogonalDecomposition<MatrixXd> W;
   };
-  StuckSet stuck_set() const;
+  // Rebuilt only when the stuck parts or the parameter changed (every right-hand side asks).
+  const StuckSet& stuck_set();
   int friction_of(int e) const;
 
   const model::Model& m_;
@@ -140,10 +143,20 @@ class HybridOde : public HybridSystem {
   std::vector<Play> plays_;
   std::vector<Kink> kinks_;
   std::vector<int> state_of_;  // element -> first state index (-1: none)
+  // The matrices, M's factors and the stuck set at the last three parameter values: the
+  // sensitivities' df/dp differences visit p - h, p + h and p at every step.
+  struct AtParameter {
+    double p = std::numeric_limits<double>::quiet_NaN();
+    model::Matrices mats;
+    Eigen::PartialPivLU<MatrixXd> lu;
+    StuckSet stuck;
+    bool stuck_valid = false;
+  };
+  std::array<AtParameter, 3> at_;
+  int cur_ = 0, oldest_ = 0;
+  const model::Matrices& mats() const { return at_[static_cast<std::size_t>(cur_)].mats; }
+  const Eigen::PartialPivLU<MatrixXd>& lu() const { return at_[static_cast<std::size_t>(cur_)].lu; }
   // Scratch.
-  model::Matrices mats_;
-  double mats_p_ = std::numeric_limits<double>::quiet_NaN();  // the parameter mats_ and lu_ are for
-  Eigen::PartialPivLU<MatrixXd> lu_;
   VectorXd u_, ud_, udd_, z_, zd_, R_, acc_;
 };
 
