@@ -37,9 +37,14 @@ validate_case() {
     awk -v t="$cpu" 'BEGIN { split(t, a, " "); printf "%.1f", a[1] + a[2] }' > "$work/$stem.cpu"
   fi
 }
+# Cases not validated here, with the reason the report prints.
+declare -A skipped=(
+  [freight_car_light_friction]="its exact orbits (9 DOF, ten spring-slider contacts and four flanges) took over ten minutes of CPU for a single orbit near 43 ft/s, where CVODES refactors its Newton matrix at nearly every step between stick-slip events; the test VehicleModel.FrictionCarFlangeCycleIsAnOrbitOfTheExactModel checks its stable front-flange DF cycle at 81.41 ft/s against a simulation of the exact equations instead (amplitude within 0.1 %, frequency +2.6 %)"
+)
 stems=()
 for case in "$root"/cases/*.ini; do
   stem="$(basename "$case" .ini)"
+  [ -n "${skipped[$stem]:-}" ] && continue
   if grep -q '^\[hunting\]' "$case"; then analysis=hunting
   elif grep -q '^\[forced\]' "$case"; then analysis=forced
   elif grep -q '^\[random\]' "$case"; then analysis=random
@@ -59,6 +64,9 @@ for stem in "${stems[@]}"; do
   cat "$out/$stem/report.md" >> "$tmp"
   echo "_CPU time for this case (user + system): $(cat "$work/$stem.cpu") s._" >> "$tmp"
   echo >> "$tmp"
+done
+for stem in "${!skipped[@]}"; do
+  { echo "## $stem: not validated here"; echo; echo "${skipped[$stem]}."; echo; } >> "$tmp"
 done
 mv "$tmp" "$root/validation/REPORT.md"
 rm -rf "$work"
