@@ -41,24 +41,27 @@ validate_case() {
 declare -A skipped=(
   [freight_car_light_friction]="its exact orbits (9 DOF, ten spring-slider contacts and four flanges) took over ten minutes of CPU for a single orbit near 43 ft/s, where CVODES refactors its Newton matrix at nearly every step between stick-slip events; the test VehicleModel.FrictionCarFlangeCycleIsAnOrbitOfTheExactModel checks its stable front-flange DF cycle at 81.41 ft/s against a simulation of the exact equations instead (amplitude within 0.1 %, frequency +2.6 %)"
 )
+# Every analysis a case has: the first in its own directory (the case's stem), the others in
+# STEM_ANALYSIS (the freight cars' forced curve and random response beside their locus).
 stems=()
 for case in "$root"/cases/*.ini; do
   stem="$(basename "$case" .ini)"
   [ -n "${skipped[$stem]:-}" ] && continue
-  if grep -q '^\[hunting\]' "$case"; then analysis=hunting
-  elif grep -q '^\[forced\]' "$case"; then analysis=forced
-  elif grep -q '^\[random\]' "$case"; then analysis=random
-  else continue; fi
-  while [ "$(jobs -rp | wc -l)" -ge "$jobs_max" ]; do wait -n || true; done
-  echo "validation: $stem ($analysis)" >&2
-  validate_case "$case" "$stem" "$analysis" &
-  stems+=("$stem")
+  first=1
+  for analysis in hunting forced random; do
+    grep -q "^\[$analysis\]" "$case" || continue
+    if [ "$first" = 1 ]; then dir="$stem"; first=0; else dir="${stem}_$analysis"; fi
+    while [ "$(jobs -rp | wc -l)" -ge "$jobs_max" ]; do wait -n || true; done
+    echo "validation: $dir ($analysis)" >&2
+    validate_case "$case" "$dir" "$analysis" &
+    stems+=("$dir")
+  done
 done
 wait
 for stem in "${stems[@]}"; do
   if [ ! -f "$work/$stem.cpu" ]; then
     cat "$work/$stem.log" >&2
-    echo "validation/run.sh: validate failed on cases/$stem.ini (its output is above)" >&2
+    echo "validation/run.sh: validate failed for $stem (its output is above)" >&2
     exit 1
   fi
   cat "$out/$stem/report.md" >> "$tmp"

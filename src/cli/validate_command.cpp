@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <boost/program_options.hpp>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <numbers>
 
@@ -88,12 +89,17 @@ std::string list_g(const std::vector<double>& v, int digits = 9) {
 }
 
 // A markdown section for validation/REPORT.md; every sentence is built from the numbers.
-std::string report_md(const std::string& case_path, const model::Model& m, const std::string& analysis,
-                      const analysis::Validation& v) {
+// The plot is linked as out/DIR/validation.svg, DIR the output directory's own name (run.sh writes
+// validation/out/DIR: a case's second analysis has a directory of its own).
+std::string report_md(const std::string& case_path, const std::string& out_dir, const model::Model& m,
+                      const std::string& analysis, const analysis::Validation& v) {
   const bool hunt = analysis == "hunting";
   const std::string stem = case_stem(case_path);
+  std::filesystem::path d = std::filesystem::path(out_dir).lexically_normal();
+  if (d.filename().empty()) d = d.parent_path();  // "out/x/"
+  const std::string dir = d.filename().string();
   std::string s = "## " + stem + " (" + analysis + ", model " + m.name() + ")\n\n";
-  s += "![" + stem + "](out/" + stem + "/validation.svg)\n\n";
+  s += "![" + stem + "](out/" + (dir.empty() ? stem : dir) + "/validation.svg)\n\n";
   s += "| " + std::string(hunt ? m.parameter() : "w (rad/s)") +
        " | DF amplitude | exact amplitude | error | DF w | exact w | error | DF | exact (Floquet) | max multiplier | verdict |\n";
   s += "|---|---|---|---|---|---|---|---|---|---|---|\n";
@@ -298,7 +304,7 @@ int run_validate(const std::vector<std::string>& args) {
   io::write_set({{out_dir + "/validation.csv", validation_csv(c.model, which == "hunting" ? c.model.parameter() : "frequency", v)},
                  {out_dir + "/summary.json", js.dump()},
                  {out_dir + "/validation.svg", plot(c.model, which, v, branch, exact_y)},
-                 {out_dir + "/report.md", report_md(case_path, c.model, which, v) + harmonic_md(c, which, hb)}});
+                 {out_dir + "/report.md", report_md(case_path, out_dir, c.model, which, v) + harmonic_md(c, which, hb)}});
   std::cout << "wrote " << out_dir << "/validation.csv, summary.json, validation.svg and report.md (" << v.points.size()
             << " points, " << v.comparable << " compared with exact orbits, " << v.agreements << " agree)\n";
   return 0;
