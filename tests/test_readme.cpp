@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "dfcont/analysis/case.hpp"
@@ -165,6 +166,61 @@ TEST(Readme, FreightCarFrictionLoci) {
   }
   EXPECT_TRUE(quoted(format("linear critical speed to %.2f, %.2f and %.2f ft/s at 10, 100 and 1000 times K_w, at %.2f Hz", w[0],
                             w[1], w[2], f)));
+}
+
+namespace {
+// Rows of a committed validation table (validation/out/DIR/validation.csv), by column name.
+std::vector<std::map<std::string, double>> committed_validation(const std::string& dir) {
+  std::ifstream in(std::string(DFCONT_SOURCE_DIR) + "/validation/out/" + dir + "/validation.csv");
+  std::vector<std::string> head;
+  std::vector<std::map<std::string, double>> rows;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (head.empty()) {
+      head = cells;
+      continue;
+    }
+    std::map<std::string, double> r;
+    for (std::size_t k = 0; k < head.size() && k < cells.size(); ++k) r[head[k]] = std::stod(cells[k]);
+    rows.push_back(r);
+  }
+  return rows;
+}
+}  // namespace
+
+TEST(Readme, FreightCarValidationRows) {
+  // The freight table's forced and random validation rows quote validation/REPORT.md (its
+  // committed tables in validation/out); validation/run.sh regenerates them from the code.
+  const auto light = committed_validation("freight_car_light_forced");
+  ASSERT_FALSE(light.empty());
+  std::vector<const std::map<std::string, double>*> compared;
+  for (const auto& r : light)
+    if (r.at("comparable") == 1.0) compared.push_back(&r);
+  ASSERT_EQ(compared.size(), 1u);
+  const auto& c = *compared[0];
+  EXPECT_TRUE(quoted(format("its one comparable point is %.2f %% below the DF (%.4f against %.4f ft at %.4f rad/s)",
+                            -100.0 * c.at("amplitude_error"), c.at("exact_amplitude"), c.at("df_amplitude"), c.at("frequency"))));
+  const auto loaded = committed_validation("freight_car_loaded_forced");
+  int agree = 0, comparable = 0;
+  double worst = 0.0;
+  for (const auto& r : loaded) {
+    agree += r.at("agrees") == 1.0, comparable += r.at("comparable") == 1.0;
+    if (r.at("comparable") == 1.0) worst = std::max(worst, std::fabs(r.at("amplitude_error")));
+  }
+  EXPECT_TRUE(quoted(format("Loaded car: %d of %d points agree, within %.2f %%", agree, comparable, 100.0 * worst)));
+  auto range = [](const std::string& dir) {
+    double lo = 1e300, hi = 0.0;
+    for (const auto& r : committed_validation(dir)) {
+      EXPECT_LT(r.at("error"), 0.0) << dir;  // "below Monte Carlo"
+      lo = std::min(lo, std::fabs(r.at("error"))), hi = std::max(hi, std::fabs(r.at("error")));
+    }
+    return format("%.2f-%.2f %%", 100.0 * lo, 100.0 * hi);
+  };
+  EXPECT_TRUE(quoted("500 s by " + range("freight_car_light_random") + " (light car) and " + range("freight_car_loaded_random") +
+                     " (loaded car)"));
 }
 
 TEST(Readme, FreightCarRandomTable) {
