@@ -147,12 +147,13 @@ TEST(Readme, FreightCarFrictionLoci) {
   EXPECT_DOUBLE_EQ(r.number("nonlinear_critical_speed"), v(fold[1][0], "V"));
   EXPECT_TRUE(quoted(format("folds at %.2f ft/s and is stable from %.2f to %.2f ft/s with the rear truck", v(fold[0][0], "V"),
                             v(change[0][0], "V"), v(change[0][1], "V"))));
-  std::vector<double> lowest;
-  for (const char* s : {"5", "10", "20", "50"}) {
-    auto k = analysis::load_hunting_case(case_path("freight_car_light_friction.ini"), {std::string("series=") + s});
+  auto lowest_at = [](const char* series) {
+    auto k = analysis::load_hunting_case(case_path("freight_car_light_friction.ini"), {std::string("series=") + series});
     k.options.quiet = true;
-    lowest.push_back(analysis::trace_hunting(k.model, k.options).number("nonlinear_critical_speed"));
-  }
+    return analysis::trace_hunting(k.model, k.options).number("nonlinear_critical_speed");
+  };
+  // series = 10 is the case as shipped: r above.
+  const std::vector<double> lowest = {lowest_at("5"), r.number("nonlinear_critical_speed"), lowest_at("20"), lowest_at("50")};
   EXPECT_TRUE(quoted(format("the lowest fold is at %.2f, %.2f, %.2f and %.2f ft/s for 5, 10, 20 and 50 times", lowest[0], lowest[1],
                             lowest[2], lowest[3])));
   std::vector<double> w;
@@ -169,23 +170,13 @@ TEST(Readme, FreightCarFrictionLoci) {
 }
 
 namespace {
-// Rows of a committed validation table (validation/out/DIR/validation.csv), by column name.
+// Rows of a committed validation table (validation/out/DIR/validation.csv), numbers by column.
 std::vector<std::map<std::string, double>> committed_validation(const std::string& dir) {
-  std::ifstream in(std::string(DFCONT_SOURCE_DIR) + "/validation/out/" + dir + "/validation.csv");
-  std::vector<std::string> head;
   std::vector<std::map<std::string, double>> rows;
-  for (std::string line; std::getline(in, line);) {
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    if (head.empty()) {
-      head = cells;
-      continue;
-    }
-    std::map<std::string, double> r;
-    for (std::size_t k = 0; k < head.size() && k < cells.size(); ++k) r[head[k]] = std::stod(cells[k]);
-    rows.push_back(r);
+  for (const auto& r : test::csv_rows(std::string(DFCONT_SOURCE_DIR) + "/validation/out/" + dir + "/validation.csv")) {
+    std::map<std::string, double> n;
+    for (const auto& [k, v] : r) n[k] = std::stod(v);
+    rows.push_back(n);
   }
   return rows;
 }

@@ -13,6 +13,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "dfcont/core/branch_record.hpp"
 #include "dfcont/elements/catalog.hpp"
@@ -25,6 +26,32 @@ namespace dfcont::test {
 // Checks every JSON file in dir against its schema in docs/schemas (test_schemas.cpp); returns
 // how many there were.
 int expect_outputs_match_schemas(const std::filesystem::path& dir);
+
+// The rows of a CSV file written by dfcont (a header of column names after '#' comments), cell
+// text by column name ("nan" cells included, which io::read_table refuses).
+inline std::vector<std::map<std::string, std::string>> csv_rows(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  auto cells = [](const std::string& l) {
+    std::vector<std::string> c;
+    std::stringstream ss(l);
+    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
+    return c;
+  };
+  std::vector<std::string> head;
+  std::vector<std::map<std::string, std::string>> rows;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    if (head.empty()) {
+      head = cells(line);
+      continue;
+    }
+    const auto c = cells(line);
+    std::map<std::string, std::string> r;
+    for (std::size_t i = 0; i < head.size() && i < c.size(); ++i) r[head[i]] = c[i];
+    rows.push_back(r);
+  }
+  return rows;
+}
 
 // A model from case keys given as overrides only (no file): `base` then `extra`, all keys used.
 // The rows of an EN 15302 long-format table (tests/data/en15302/FILE: case, ...) grouped by case,
