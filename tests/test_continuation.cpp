@@ -307,15 +307,19 @@ TEST(Continuation, ABranchPointIsCrossedStraight) {
 }
 
 namespace {
-// The fold monitor's test (the parameter's tangent component), counting its evaluations.
+// The fold monitor's test (the parameter's tangent component), counting its evaluations;
+// `corner` >= 0 declares the fold a turning point of that unknown (Monitor::turning).
 struct CountingFold : Monitor {
+  explicit CountingFold(int index = 2, int corner = -1) : index(index), corner(corner) {}
+  int index, corner;
   mutable int calls = 0;
   SpecialKind kind() const override { return SpecialKind::fold; }
   std::string name() const override { return "counted fold"; }
   double test(const Sample& s, const Sample&, const Sample&) const override {
     ++calls;
-    return s.tangent(2);
+    return s.tangent(index);
   }
+  int turning() const override { return corner; }
 };
 }  // namespace
 
@@ -343,4 +347,96 @@ TEST(Continuation, AFoldIsLocatedInAFewSecantIterates) {
   // the old secant.
   const int located = fold->calls - before - 2 * static_cast<int>(b.points.size());
   EXPECT_LE(located, 12) << "the fold took " << located << " secant iterates";
+}
+
+namespace {
+// p = 1 + k |x|: a fold at a corner (x = 0, p = 1), where the tangent's p component jumps from
+// -k to +k (normalised) and no secant can drive it to zero: like an orbit that grazes a contact.
+struct Corner : Problem {
+  double k = 0.15;  // arms 2 atan(k) = 0.30 rad apart, within the tracer's largest turn
+  int dim() const override { return 2; }
+  void residual(const VectorXd& x, VectorXd& F) const override {
+    F.resize(1);
+    F(0) = x(1) - 1.0 - k * std::fabs(x(0));
+  }
+  bool jacobian(const VectorXd& x, MatrixXd& J) const override {
+    J.resize(1, 2);
+    J << -k * (x(0) > 0.0 ? 1.0 : x(0) < 0.0 ? -1.0 : 0.0), 1.0;
+    return true;
+  }
+};
+}  // namespace
+
+// Options::turning_tol: the corner's fold is met by the arms' tangent lines in a few iterates,
+// where bisection of the jumping test takes some forty; both land on the closed-form corner.
+TEST(Continuation, AFoldAtACornerIsLocatedWhereTheArmsMeet) {
+  int located[2] = {0, 0};
+  for (const double tol : {0.0, 1e-9}) {
+    Corner c;
+    Options o = Options::steps(0.05, 0.2, 1e-12, 100);
+    o.turning_tol = tol;
+    auto fold = std::make_shared<CountingFold>(1, 1);
+    o.monitors = {fold, bound_monitor(0, -1.0, 1.0, "x")};
+    VectorXd x0(2), dir(2);
+    x0 << -0.5, 1.075;
+    dir << 1.0, 0.0;
+    const Branch b = trace(c, x0, dir, o, 0);
+    EXPECT_NE(b.stop_reason.find("reached x"), std::string::npos) << b.stop_reason;
+    int folds = 0;
+    for (const auto& s : b.specials)
+      if (s.kind == SpecialKind::fold) {
+        ++folds;
+        EXPECT_NEAR(s.point.x(1), 1.0, 1e-9);  // the corner, p = 1 at x = 0
+        EXPECT_NEAR(s.point.x(0), 0.0, 1e-8);
+      }
+    EXPECT_EQ(folds, 1);
+    located[tol > 0.0 ? 1 : 0] = fold->calls - 2 * static_cast<int>(b.points.size());
+  }
+  EXPECT_GE(located[0], 30) << "bisection of a jump: about 40 iterates";
+  EXPECT_LE(located[1], 4) << "the arms' tangent lines meet at the corner";
+}
+
+// Options::curved_predictor: the circle's points from a predictor bent by the curvature of the
+// last two tangents need fewer corrector iterates than from the tangent alone, and every point
+// is still on the circle.
+TEST(Continuation, ACurvedPredictorNeedsFewerCorrectorIterates) {
+  int newton[2] = {0, 0};
+  for (const bool curved : {false, true}) {
+    Circle c;
+    Options o = Options::steps(0.2, 0.2, 1e-12, 40);
+    o.curved_predictor = curved;
+    VectorXd x0(2), dir(2);
+    x0 << 2.0, 0.0;
+    dir << 0.0, 1.0;
+    const Branch b = trace(c, x0, dir, o, 0);
+    ASSERT_GE(b.points.size(), 40u) << b.stop_reason;
+    for (const auto& p : b.points) EXPECT_LE(std::fabs(p.x.norm() - 2.0), 1e-12);  // closed form
+    newton[curved ? 1 : 0] = b.newton_total;
+  }
+  EXPECT_LT(newton[1], newton[0]) << "curved " << newton[1] << ", tangent " << newton[0];
+}
+
+// Options::max_correction: Newton on atan(x) = 0 from x = 2 overshoots further at every step
+// (|x| > 1.39 diverges); the corrector gives up at the first step beyond the bound, saying why,
+// instead of evaluating the residual ever farther away.
+TEST(Continuation, ADivergingCorrectorStopsAtTheStepBound) {
+  struct Atan : Problem {
+    mutable int residuals = 0;
+    int dim() const override { return 2; }
+    void residual(const VectorXd& x, VectorXd& F) const override {
+      ++residuals;
+      F.resize(1);
+      F(0) = std::atan(x(0)) - x(1);
+    }
+  } a;
+  Options o = Options::steps(0.05, 0.2, 1e-12, 10);
+  o.max_correction = 10.0;
+  VectorXd x0(2);
+  x0 << 2.0, 0.0;
+  const Correction c = correct(a, x0, 1, o);
+  EXPECT_FALSE(c.ok);
+  EXPECT_NE(c.why.find("diverged"), std::string::npos) << c.why;
+  // x: 2, -3.54, 13.95, -279: the third step is beyond 10; each iterate is a residual and a
+  // difference Jacobian (3 residuals).
+  EXPECT_LE(a.residuals, 3 * 3 + 1);
 }

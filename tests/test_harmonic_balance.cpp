@@ -439,3 +439,24 @@ TEST(HarmonicBalance, FreightCarRockAndRollJumpConvergesToTheExactFold) {
   EXPECT_LT(err[2], err[1]);
   EXPECT_LT(std::fabs(err[2]), 0.005);
 }
+
+TEST(HarmonicBalance, WheelsetCriticalSpeedConvergesToTheExactFold) {
+  // cases/wheelset_deadband.ini (Table 2-1): the exact periodic orbits of the same equations fold
+  // at 129.1337763 ft/s (dfcont shoot, validation/REPORT.md). The lateral Coulomb slider sticks
+  // for part of the cycle, which the sgn law approaches only as H grows: the DF is 1.8 % above,
+  // H = 9 1.2 %, H = 23 within the 0.5 %.
+  analysis::HuntingCase hc = analysis::load_hunting_case(case_path("wheelset_deadband.ini"));
+  hc.options.quiet = true;
+  const double exact = 129.1337763;
+  std::vector<double> err;
+  for (int H : {9, 23}) {
+    hc.options.harmonics = harmonics(H);
+    const core::BranchRecord r = analysis::trace_hunting(hc.model, hc.options);
+    const auto& v = r.result("nonlinear_critical_speed")->value;
+    ASSERT_TRUE(v.has_value()) << "H = " << H;
+    err.push_back(*v / exact - 1.0);
+  }
+  EXPECT_GT(err[0], 0.01);
+  EXPECT_GT(err[1], 0.0);  // from above, as every H before it
+  EXPECT_LT(err[1], 0.005);
+}

@@ -91,6 +91,36 @@ TEST(Shooting, VanDerPolPeriodAndMultipliersMu1) {
   EXPECT_NEAR(v.crossings.back() - v.crossings[v.crossings.size() - 2], po.period(c.x), 1e-8);
 }
 
+// A branch point's recorded amplitudes come from the samples of the sensitivity run its
+// monodromy took (FlowOptions::samples); they match those of a separate plain sampled run, and
+// the integration's stops at the samples leave the monodromy as it is without them.
+TEST(Shooting, ARecordedOrbitIsSampledByItsSensitivityRun) {
+  VanDerPol v;
+  problems::ShootingSetup sampled = vdp_setup(simulation::Derivatives::sensitivities, 1e-12);
+  sampled.sample_sensitivity_runs = true;
+  problems::PeriodicOrbit po(v, sampled);
+  po.set_state_scale({2.0, 2.0});
+  po.set_scales(2 * pi, 1.0);
+  const core::Correction c = core::correct(po, po.pack({{0.0, 2.0}}, 2 * pi, 1.0), po.ip(), tight());
+  ASSERT_TRUE(c.ok);
+  const core::MatrixXd P = po.monodromy(c.x);  // a sampled sensitivity run: record() reuses it
+  std::vector<double> from_sensitivities, from_plain;
+  po.record(c.x, from_sensitivities);
+  problems::PeriodicOrbit fresh(v, vdp_setup(simulation::Derivatives::sensitivities, 1e-12));
+  fresh.set_state_scale({2.0, 2.0});
+  fresh.record(c.x, from_plain);  // no flows at c.x yet: a plain sampled run of its own
+  ASSERT_EQ(from_sensitivities.size(), from_plain.size());
+  for (std::size_t i = 0; i < from_plain.size(); ++i)
+    EXPECT_TRUE(test::near_rel(from_sensitivities[i], from_plain[i], 1e-9)) << "column " << i;
+  // The cycle's amplitude, x_max = 2.00861986087484 (published high-precision value), to the
+  // 256 samples' resolution of the peak (1e-4).
+  EXPECT_TRUE(test::near_rel(from_plain[3], 2.00861986087484, 1e-4));
+  simulation::FlowOptions o = po.setup().flow;
+  v.set_continued(1.0);
+  const simulation::Flow plain = simulation::flow(v, 0.0, po.segment_start(c.x, 0), po.period(c.x), o);
+  EXPECT_LT((plain.Phi - P).cwiseAbs().maxCoeff(), 1e-8 * P.cwiseAbs().maxCoeff());
+}
+
 TEST(Shooting, VanDerPolStiffMu5ContinuedFromMu1) {
   // Continued in mu from 1 to 5 (the relaxation regime): the period at mu = 5 is the tabulated
   // 11.6122 (4 decimals in the literature) and equals a forward run's crossing interval to 1e-7.

@@ -113,10 +113,10 @@ void transforms() {
 }
 
 void wheelset() {
-  const double exact = 129.133777;  // validation/REPORT.md: exact periodic orbits' fold (shooting)
+  const double exact = 129.1337763;  // validation/REPORT.md: exact periodic orbits' fold (shooting)
   analysis::HuntingCase hc = analysis::load_hunting_case(path("wheelset_deadband.ini"));
   hc.options.quiet = true;
-  for (int H : {0, 1, 3, 5, 7, 9}) {
+  for (int H : {0, 1, 3, 5, 7, 9, 13, 17, 23}) {
     analysis::HuntingOptions o = hc.options;
     if (H > 0) o.harmonics = problems::HarmonicSetup{H, 0, false};
     core::BranchRecord r;
@@ -124,7 +124,8 @@ void wheelset() {
     const auto& v = r.result("nonlinear_critical_speed")->value;
     if (v)
       std::printf("wheelset %s: critical speed %.4f ft/s (%+.2f %% from the exact %.4f), %zu points, %.0f ms CPU\n",
-                  H ? ("H = " + std::to_string(H) + ", N = 512").c_str() : "DF (H = 1, closed forms)", *v,
+                  H ? ("H = " + std::to_string(H) + ", N = " + std::to_string(static_cast<int>(r.number("samples")))).c_str()
+                    : "DF (H = 1, closed forms)", *v,
                   100.0 * (*v - exact) / exact, exact, r.points().size(), ms);
     else
       std::printf("wheelset H = %d: no locus (%s)\n", H, r.branches.front().stop_reason.c_str());

@@ -36,6 +36,21 @@ Shooter::Shooter(const model::Model& m, const ShootOptions& o, const simulation:
                  simulation::HybridOde::Continued continued)
     : ode(m), options(o.steps) {
   options.reuse_jacobian = true;  // a Jacobian is a monodromy: an integration with N + 1 sensitivities
+  // Four aids for hunting branches (the fourth, samples read from the sensitivity runs, is set
+  // below). Forced ones go without: with them the exact report lost folds that it finds
+  // without (the hardening Duffing oscillator's upper fold; the rock-and-roll cars' first folds,
+  // which the samples' output stops alone lose: they move the located contact events by round-off).
+  if (forcing == nullptr) {
+    // Each corrector iterate is an integration: a predictor bent by the branch's curvature
+    // saves one or two a step.
+    options.curved_predictor = true;
+    // A Newton step beyond the unknowns' typical sizes has left the orbit the guess stood for,
+    // and the period map there (a speed of the wrong sign) can cost CVODES its step budget.
+    options.max_correction = 1.0;
+    // The residual tolerance (1e-8) leaves a converged orbit's parameter uncertain at about
+    // 1e-9: a fold where the orbit grazes a contact is located to that, not bisected further.
+    options.turning_tol = 1e-9;
+  }
   if (forcing) ode.set_input(*forcing);
   ode.continue_in(continued);
   problems::ShootingSetup s;
@@ -48,6 +63,7 @@ Shooter::Shooter(const model::Model& m, const ShootOptions& o, const simulation:
   s.flow.integrator.stability_limit_detection = true;
   s.states = state_names(m, ode);
   s.recorded = m.n();
+  s.sample_sensitivity_runs = forcing == nullptr;
   s.state_units = m.dof_units;
   for (const auto& u : m.dof_units) s.state_units.push_back(u.empty() ? "1/s" : u + "/s");
   if (s.autonomous) {
@@ -150,16 +166,19 @@ std::optional<core::VectorXd> Shooter::correct(const core::VectorXd& x0) const {
 namespace {
 
 // Candidate starts: the DF-stable points at least 2 % above the lowest DF fold (Newton at a
-// fold is singular), lowest first; else the first branch's start.
+// fold is singular), lowest first; then the stable points nearer the fold, farthest from it
+// first (a short stable arm, as on the tabulated-geometry wheelsets); else the first branch's start.
 std::vector<const core::Row*> hunting_starts(const core::BranchRecord& df, const model::Model& m) {
   const core::Row* fold = lowest_fold(df, m);
   const int kp = df.column(m.parameter());
   auto par = [kp](const core::Row* r) { return r->values[static_cast<std::size_t>(kp)]; };
-  std::vector<const core::Row*> out;
+  std::vector<const core::Row*> clear, near;
   for (const core::Row* r : df.points())
-    if (r->spectrum.stable() && !(fold && par(r) < 1.02 * par(fold))) out.push_back(r);
-  std::sort(out.begin(), out.end(), [&](const core::Row* a, const core::Row* b) { return par(a) < par(b); });
-  if (!out.empty()) return out;
+    if (r->spectrum.stable()) (fold && par(r) < 1.02 * par(fold) ? near : clear).push_back(r);
+  std::sort(clear.begin(), clear.end(), [&](const core::Row* a, const core::Row* b) { return par(a) < par(b); });
+  std::sort(near.begin(), near.end(), [&](const core::Row* a, const core::Row* b) { return par(a) > par(b); });
+  clear.insert(clear.end(), near.begin(), near.end());
+  if (!clear.empty()) return clear;
   if (df.branches.empty() || df.rows.empty()) throw Error("shoot: the DF branch has no points to start from");
   return {&df.rows[df.branches.front().start_row]};
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "dfcont/error.hpp"
@@ -123,6 +124,12 @@ Correction newton(const Scaled& sp, VectorXd y, const VectorXd& a, const VectorX
     dy = lu.solve(rhs);
     if (!finite(dy)) return c;
     last_step = dy.lpNorm<Eigen::Infinity>();
+    if (last_step > o.max_correction) {
+      // Far outside the neighbourhood the guess stood for: the residual there may cost much to
+      // evaluate (an orbit of a speed of the wrong sign runs the integrator to its step limit).
+      c.why = "the corrector diverged (a Newton step of " + fmt(last_step) + " scaled units)";
+      return c;
+    }
     if (res <= o.tol && last_step <= step_ok) {
       c.ok = true;
       c.x = y;
@@ -228,15 +235,26 @@ class Tracer {
     ys_.push_back(c.x);
   }
 
+  // Newton's first iterate at arclength s from the last point y along its tangent t: on the
+  // tangent, or with Options::curved_predictor also bent by the branch's curvature, estimated
+  // from the last two tangents (a second-order predictor: a smaller first residual, fewer
+  // corrector iterates at the same step).
+  VectorXd predicted(const VectorXd& y, const VectorXd& t, double s) const {
+    // A turn over the step beyond the largest one a step may take is not a curvature but a
+    // corner the last step crossed (a contact reached): the tangent alone then.
+    if (!o_.curved_predictor || curv_.size() != y.size() || s * curv_.norm() > o_.max_turn) return y + s * t;
+    return y + s * t + (0.5 * s * s) * curv_;
+  }
+
   // Corrected point at arclength s from y along t (hyperplane orthogonal to t).
   Correction at(const VectorXd& y, const VectorXd& t, double s) const {
-    if (!o_.reuse_jacobian) return newton(sp_, y + s * t, t, y + s * t, o_);
+    if (!o_.reuse_jacobian) return newton(sp_, predicted(y, t, s), t, y + s * t, o_);
     // The last two points' Jacobians extrapolated along the branch: an error of order s^2
     // instead of s, so that the quasi-Newton iterates contract fast from the start.
     MatrixXd J = quasi_;
     if (quasi_prev_.rows() == J.rows() && quasi_prev_.cols() == J.cols() && quasi_gap_ > 0.0)
       J += (quasi_ - quasi_prev_) * (s / quasi_gap_);
-    return newton(sp_, y + s * t, t, y + s * t, o_, &J);
+    return newton(sp_, predicted(y, t, s), t, y + s * t, o_, &J);
   }
 
   // A step whose orientation (det [J; t^T]) flips either crossed a branch point or left its arm:
@@ -263,19 +281,54 @@ class Tracer {
     double s = 0.0;  // arclength from the step's start
   };
 
+  // The bracket's ends: corrected point and tangent (scaled).
+  struct End {
+    VectorXd y, t;
+  };
+
+  // Unknown k near a turning point, seen from the bracket's ends: the lines through the ends'
+  // values along their tangents meet at arclength `s` (from y along t), and the turning value
+  // lies between the meeting value and the ends' values, for a smooth fold and for a corner
+  // alike, so `spread` bounds its error. Parallel lines: NaN and an infinite spread.
+  struct Turning {
+    double s = std::numeric_limits<double>::quiet_NaN(), meet = s, spread = std::numeric_limits<double>::infinity();
+  };
+  static Turning turning_point(const VectorXd& y, const VectorXd& t, const End& a, const End& b, int k) {
+    Turning r;
+    const double sa = t.dot(a.y - y), sb = t.dot(b.y - y);
+    const double da = a.t(k) / t.dot(a.t), db = b.t(k) / t.dot(b.t);  // dy_k / ds at each end
+    if (!(std::fabs(da - db) > 0.0)) return r;
+    r.s = (b.y(k) - a.y(k) + da * sa - db * sb) / (da - db);
+    r.meet = a.y(k) + da * (r.s - sa);
+    r.spread = std::max(std::fabs(a.y(k) - r.meet), std::fabs(b.y(k) - r.meet));
+    return r;
+  }
+
   // Locates a sign change of g(corrected point, its tangent) for s in (0, h] by the Illinois
   // secant. `guess` (in (0, h), else ignored) is tried first: special points cluster (a fold and
-  // the change of stability it causes), so one located in the same step is a good start.
+  // the change of stability it causes), so one located in the same step is a good start. For a
+  // turning point of unknown `turning` (>= 0, Monitor::turning) with Options::turning_tol set,
+  // an iterate whose test stays far from zero suggests a corner of the branch (an orbit grazing
+  // a contact), where the test jumps and then dithers and no secant drives it to zero: the
+  // bracket is then split where the arms' tangent lines from its ends `ea`, `eb` meet (exact
+  // for straight arms), and location stops once those pin the turning value to turning_tol.
   template <class G>
   std::optional<Located> locate(const VectorXd& y, const VectorXd& t, double h, double g0, double gh, const G& g,
-                                double ftol, double stol, double guess) {
+                                double ftol, double stol, double guess, End ea, End eb, int turning) {
     double a = 0.0, b = h, fa = g0, fb = gh;
     std::optional<Located> best;
     int side = 0;                     // which end the last iterate replaced (-1: a, +1: b)
     double width1 = h, width2 = h;    // the bracket one and two iterations back
     bool bisect = false;
+    const bool corners = turning >= 0 && o_.turning_tol > 0.0;
+    bool split = false, stalled = false;  // the last / some iterate's test stayed far from zero
     for (int it = 0; it < 60; ++it) {
       double s = bisect ? 0.5 * (a + b) : (fa * b - fb * a) / (fa - fb);
+      double predicted = std::numeric_limits<double>::quiet_NaN();  // turning value where split
+      if (split) {
+        const Turning c = turning_point(y, t, ea, eb, turning);
+        if (c.s > a + 0.01 * (b - a) && c.s < b - 0.01 * (b - a)) s = c.s, predicted = c.meet;
+      }
       if (it == 0 && guess > a && guess < b) s = guess;
       if (it == 1 && best && best->s == guess) {  // a probe just past the guess, on the root's side
         const double d = 1e-4 * h;
@@ -291,16 +344,26 @@ class Tracer {
       // Illinois: an end kept twice running has its value halved, so that the secant moves it.
       if ((fs < 0.0) == (fa < 0.0)) {
         a = s, fa = fs;
+        if (corners) ea = {best->c.x, best->t};
         if (side == -1) fb *= 0.5;
         side = -1;
       } else {
         b = s, fb = fs;
+        if (corners) eb = {best->c.x, best->t};
         if (side == +1) fa *= 0.5;
         side = +1;
+      }
+      if (corners) {
+        // The arms met where their tangent lines said, or the bracket's ends pin the value.
+        const double q = best->c.x(turning), pin = o_.turning_tol * std::fabs(q);
+        if (std::fabs(q - predicted) <= pin || (stalled && turning_point(y, t, ea, eb, turning).spread <= pin))
+          return best;
       }
       // A test that jumps (a verdict, a contact) defeats any secant: bisect when two iterates
       // together did not halve the bracket.
       bisect = b - a > 0.5 * width2;
+      split = corners && std::fabs(fs) > 0.25 * std::min(std::fabs(g0), std::fabs(gh));
+      stalled = stalled || split;
       width2 = width1, width1 = b - a;
     }
     return best;
@@ -322,7 +385,10 @@ class Tracer {
         return mon->test(Sample{xc, ts, &sc}, a, e);
       };
       const double ga = mon->test(a, a, e), gb = mon->test(e, a, e);
-      const auto f = locate(y, t, h, ga, gb, g, mon->tolerance(ga, gb), mon->bracket(), found);
+      // The step's ends, for a fold that may be a corner (only then are they looked at).
+      const bool corner = mon->turning() >= 0 && o_.turning_tol > 0.0;
+      const auto f = locate(y, t, h, ga, gb, g, mon->tolerance(ga, gb), mon->bracket(), found,
+                            corner ? End{y, t} : End{}, corner ? End{sp_.y(xn), tn} : End{}, mon->turning());
       if (f) {
         found = f->s;
         Point sp = make_point(f->c, f->t);
@@ -380,6 +446,7 @@ class Tracer {
       quasi_prev_ = std::move(quasi_);  // the Jacobians of the tangents at the last two points
       quasi_ = std::move(c.J);
       quasi_gap_ = (c.x - y).norm();
+      curv_ = (tn - t) / quasi_gap_;  // the tangent's turn per unit arclength
       rescale(b, xn);
       if (o_.detect_loop && b.points.size() > 8 && (c.x - ys_.front()).norm() < 0.5 * h &&
           far_ > 4.0 * o_.hmin)
@@ -398,7 +465,7 @@ class Tracer {
     if (!sp_.p.rescale(x, sp_.s, next) || next.size() != sp_.s.size() || !finite(next) || next.minCoeff() <= 0.0)
       return;
     const VectorXd ratio = sp_.s.cwiseQuotient(next);
-    quasi_.resize(0, 0), quasi_prev_.resize(0, 0);  // the problem may have rescaled its equations too
+    quasi_.resize(0, 0), quasi_prev_.resize(0, 0), curv_.resize(0);  // the problem may have rescaled its equations too
     for (auto& y : ys_) y = y.cwiseProduct(ratio);
     for (auto& pt : b.points) pt.tangent = pt.tangent.cwiseProduct(ratio).normalized();
     far_ = 0.0;
@@ -421,6 +488,7 @@ class Tracer {
   std::vector<VectorXd> ys_;
   MatrixXd quasi_, quasi_prev_;  // scaled Jacobians at the last two points (Options::reuse_jacobian)
   double quasi_gap_ = 0.0;        // their distance
+  VectorXd curv_;                 // curvature of the branch at the last point (curved_predictor)
   int orientation_ = 0;           // sign of det [J; t^T] at the last point (0: unknown)
   double far_ = 0.0;
 };
@@ -498,6 +566,8 @@ void Options::check() const {
   if (!(tol > 0.0)) bad("tol", tol, "must be > 0");
   if (max_points < 2 || max_points > kMaxPoints) bad("max_points", max_points, "must be in [2, " + std::to_string(kMaxPoints) + "]");
   if (max_newton < 1) bad("max_newton", max_newton, "must be >= 1");
+  if (!(max_correction > 0.0)) bad("max_correction", max_correction, "must be > 0");
+  if (!(turning_tol >= 0.0)) bad("turning_tol", turning_tol, "must be >= 0");
 }
 
 namespace {

@@ -39,6 +39,7 @@ class Fold : public Monitor {
     return Monitor::crossed(a, b) && std::min(std::abs(a.tangent(i_)), std::abs(b.tangent(i_))) > kFlat;
   }
   static constexpr double kFlat = 1e-9;  // of the unit tangent
+  int turning() const override { return i_; }
 
  private:
   int i_;

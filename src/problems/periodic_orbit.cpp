@@ -95,6 +95,8 @@ const std::vector<simulation::Flow>& PeriodicOrbit::flows(const VectorXd& x, boo
   sys_.set_continued(x(ip()));
   simulation::FlowOptions o = s_.flow;
   if (!derivatives) o.derivatives = simulation::Derivatives::none;
+  // The orbit where derivatives are asked for is a point of the branch: record() will sample it.
+  if (derivatives && s_.recorded > 0 && s_.sample_sensitivity_runs) o.samples = record_samples() + 1;
   o.difference_scale = state_scale_;
   std::vector<simulation::Flow> out;
   events_ = grazing_ = 0;
@@ -178,10 +180,13 @@ MatrixXd PeriodicOrbit::monodromy(const VectorXd& x) const {
 
 std::vector<std::vector<double>> PeriodicOrbit::orbit(const VectorXd& x, int samples) const {
   const double T = period(x);
+  const bool cached = cached_x_.size() == x.size() && cached_x_ == x &&
+                      cached_.front().samples.size() == static_cast<std::size_t>(samples) + 1;
   sys_.set_continued(x(ip()));
   std::vector<std::vector<double>> out;
   for (int m = 0; m < M_; ++m) {
-    auto seg = simulation::sample_flow(sys_, m * T / M_, segment_start(x, m), T / M_, samples + 1, s_.flow.integrator);
+    auto seg = cached ? cached_[static_cast<std::size_t>(m)].samples
+                      : simulation::sample_flow(sys_, m * T / M_, segment_start(x, m), T / M_, samples + 1, s_.flow.integrator);
     seg.pop_back();  // the next segment's start
     out.insert(out.end(), seg.begin(), seg.end());
   }
@@ -206,8 +211,7 @@ void PeriodicOrbit::record(const VectorXd& x, std::vector<double>& row) const {
   const double T = period(x);
   row = {x(ip()), T, 1.0 / T};
   if (s_.recorded == 0) return;
-  const int per = std::max(8, 256 / M_);
-  const auto pts = orbit(x, per);
+  const auto pts = orbit(x, record_samples());
   const std::size_t K = pts.size();
   std::vector<double> h1;
   for (int i = 0; i < s_.recorded; ++i) {

@@ -35,7 +35,16 @@ Flow run(HybridSystem& sys, double t0, const std::vector<double>& y0, double tau
   Integrator in(sys, t0, y0, fresh(o.integrator), sens);
   Flow f;
   f.f_start = field(sys, t0, y0);
-  in.advance(t0 + tau, true);
+  if (o.samples > 1) {
+    in.stop_at(t0 + tau);
+    f.samples.push_back(y0);
+    for (int k = 1; k < o.samples; ++k) {
+      in.advance(k == o.samples - 1 ? t0 + tau : t0 + tau * k / (o.samples - 1));
+      f.samples.push_back(in.y());
+    }
+  } else {
+    in.advance(t0 + tau, true);
+  }
   f.y = in.y();
   f.f_end = field(sys, t0 + tau, f.y);
   f.events = in.events();
@@ -108,14 +117,12 @@ Flow flow(HybridSystem& sys, double t0, const std::vector<double>& y0, double ta
 
 std::vector<std::vector<double>> sample_flow(HybridSystem& sys, double t0, const std::vector<double>& y0, double tau,
                                              int samples, const IntegratorOptions& io) {
-  Integrator in(sys, t0, y0, fresh(io));
-  in.stop_at(t0 + tau);
-  std::vector<std::vector<double>> out{y0};
-  for (int k = 1; k < samples; ++k) {
-    in.advance(k == samples - 1 ? t0 + tau : t0 + tau * k / (samples - 1));
-    out.push_back(in.y());
-  }
-  return out;
+  if (samples < 2) return {y0};
+  FlowOptions o;
+  o.integrator = io;
+  o.derivatives = Derivatives::none;
+  o.samples = samples;
+  return run(sys, t0, y0, tau, o, nullptr).samples;
 }
 
 }  // namespace dfcont::simulation

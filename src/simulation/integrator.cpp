@@ -207,6 +207,7 @@ Integrator::Integrator(HybridSystem& ode, double t0, std::vector<double> y0, con
 Integrator::~Integrator() = default;
 
 void Integrator::read_sensitivities() {
+  sens_stale_ = false;
   if (!impl_->yS) return;
   realtype t = t_;
   check(CVodeGetSens(impl_->mem, &t, impl_->yS), "CVodeGetSens");
@@ -291,8 +292,8 @@ void Integrator::advance(double t_out, bool stop_exactly) {
     const int flag = CVode(impl_->mem, t_out, impl_->y, &t, CV_NORMAL);
     t_ = t;
     for (int i = 0; i < ode_.size(); ++i) y_[static_cast<std::size_t>(i)] = N_VGetArrayPointer(impl_->y)[i];
-    if (flag >= 0) read_sensitivities();
     if (flag == CV_ROOT_RETURN) {
+      read_sensitivities();  // the saltation acts on them
       CVodeGetRootInfo(impl_->mem, found.data());
       const Saltation sa = before_event(found, y_);
       ode_.update_modes(t_, y_.data(), found.data());
@@ -316,6 +317,7 @@ void Integrator::advance(double t_out, bool stop_exactly) {
       throw Error("CVODES failed at t = " + fmt(t_) + " (flag " + std::to_string(flag) + ": " +
                   CVodeGetReturnFlagName(flag) + ")");
   }
+  sens_stale_ = impl_->yS != nullptr;
 }
 void Integrator::stop_at(double t) {
   if (CVodeSetStopTime(impl_->mem, t) < 0) throw Error("CVODES: CVodeSetStopTime failed");

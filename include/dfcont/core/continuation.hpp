@@ -5,6 +5,7 @@
 // interface evaluated at every point.
 #include <Eigen/Dense>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,13 @@ struct Options {
   double tol = 1e-10;                         // residual (max norm) to accept a point
   double step_tol = 1e-10;                    // Newton update (max norm, scaled)
   int max_newton = 12;
+  // Folds at corners of the branch (a contact reached at the fold: the test jumps there): with
+  // this > 0, a fold whose test stalls the secant is located by meeting the arms' tangent lines
+  // and taken as found once its parameter is pinned to this fraction. 0: bisection, to the
+  // test's own tolerance. Worth setting near the corrector's accuracy where iterates are costly.
+  double turning_tol = 0.0;
+  // Largest Newton step (max norm, scaled unknowns) before the corrector gives up as diverged.
+  double max_correction = std::numeric_limits<double>::infinity();
   int max_points = 500;
   double max_turn = 0.35;  // largest angle between successive tangents (rad)
   std::vector<MonitorPtr> monitors;  // run in this order at every step
@@ -74,6 +82,9 @@ struct Options {
   // Quasi-Newton corrector: it starts from the last point's Jacobian and updates it (Broyden),
   // for problems whose Jacobian costs many residuals (shooting). Off: a Jacobian per iterate.
   bool reuse_jacobian = false;
+  // Second-order predictor: the tangent step bent by the curvature the last two tangents show.
+  // Off: the tangent alone (the points of a branch then do not depend on its history).
+  bool curved_predictor = false;
   // Called after each accepted point with the problem's unknowns and the branch's point count
   // (progress reports); empty: nothing.
   std::function<void(const VectorXd& x, std::size_t points)> on_point;

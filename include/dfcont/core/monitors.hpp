@@ -37,6 +37,9 @@ class Monitor {
   // arclength bracket below `bracket` times the step.
   virtual double tolerance(double /*ga*/, double /*gb*/) const { return 1e-12; }
   virtual double bracket() const { return 1e-12; }
+  // The unknown whose turning point the special point is (a fold's), or -1: location then also
+  // stops when the bracket pins that unknown's value (a corner, where the test jumps).
+  virtual int turning() const { return -1; }
   // A located special point that ends the branch; it is then also the branch's last point.
   virtual bool stops() const { return false; }
   // Why the branch stopped, given the step's end b.

@@ -7,6 +7,7 @@
 // each row scaled by its state's typical size. Autonomous orbits are pinned by a Poincare
 // section (state `section` held at `section_value`); forced ones have the forcing period
 // (2 pi / p when continued in the frequency). The Jacobian comes from the flow's derivatives.
+#include <algorithm>
 #include <limits>
 #include <map>
 #include <string>
@@ -31,6 +32,7 @@ struct ShootingSetup {
   std::vector<std::string> states;   // a name per state (layout, messages)
   std::vector<std::string> state_units;  // a unit per state ("" or missing: none given)
   int recorded = 0;                  // the first `recorded` states get amplitude columns (DOFs)
+  bool sample_sensitivity_runs = false;  // record() reads the samples of a point's sensitivity run
   std::string parameter = "p", parameter_unit, time_unit = "s";
 };
 
@@ -75,6 +77,7 @@ class PeriodicOrbit : public core::Problem {
 
  private:
   std::string unit(int state) const;
+  int record_samples() const { return std::max(8, 256 / M_); }  // per segment, for record()
   simulation::HybridSystem& sys_;
   ShootingSetup s_;
   int N_, M_;

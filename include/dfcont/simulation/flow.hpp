@@ -23,6 +23,9 @@ struct FlowOptions {
   double difference_step = 1e-6;  // relative, for Derivatives::differences
   // Typical size of each state (difference steps are relative to it; empty: the state's size).
   std::vector<double> difference_scale;
+  // > 1: also the states at that many equal steps of the interval, both ends included
+  // (Flow::samples); the integration stops at each, which costs little beside sensitivities.
+  int samples = 0;
 };
 
 struct Flow {
@@ -32,6 +35,7 @@ struct Flow {
   Eigen::VectorXd f_start, f_end;  // the vector field at both ends (modes as integrated)
   long events = 0, steps = 0;
   long grazing = 0;  // events without a derivative (see Integrator::grazing_events)
+  std::vector<std::vector<double>> samples;  // FlowOptions::samples
 };
 
 Flow flow(HybridSystem& sys, double t0, const std::vector<double>& y0, double tau, const FlowOptions& o);

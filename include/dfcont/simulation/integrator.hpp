@@ -53,7 +53,10 @@ class Integrator {
   long grazing_events() const { return grazing_; }
   long steps() const;
   // The sensitivities at t() (N x k); empty without them.
-  const Eigen::MatrixXd& sensitivities() const { return S_; }
+  const Eigen::MatrixXd& sensitivities() {
+    if (sens_stale_) read_sensitivities();
+    return S_;
+  }
 
  private:
   struct Impl;
@@ -63,6 +66,7 @@ class Integrator {
   std::vector<double> y_;
   long events_ = 0, grazing_ = 0;
   Eigen::MatrixXd S_;
+  bool sens_stale_ = false;  // S_ is older than t(): read on demand (an interpolation per column)
   bool sens_param_ = false;
   double stop_ = 0.0;
   bool has_stop_ = false;  // re-applied after every reinitialisation
