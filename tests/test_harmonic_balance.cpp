@@ -118,6 +118,35 @@ TEST(HarmonicBalance, CoulombCoefficientsAreExactAndSmooth) {
   }
 }
 
+TEST(HarmonicBalance, CoulombFindsThreeCrossingsBetweenTwoSamples) {
+  // zdot = sin u (sin^2 u - d), u = t - 0.05, d = 1e-4: a rate that flattens as it crosses zero
+  // crosses it three times (u = 0, +-asin 0.01) within one of the 32 samples' intervals (0.196 rad),
+  // with the same sign of zdot' at both samples, twice a period. The pair between them carries
+  // 2 F0 over 0.02 rad; reference by midpoint quadrature with 2^21 points.
+  const numerics::FourierBasis b(3, 32);
+  const auto e = std::make_shared<elements::SpringCoulomb>("f", "coulomb", 0.0, 2.5);
+  const auto ev = problems::aft_forces(e, b);
+  const double s = 0.05, d = 1e-4;
+  VectorXd V = VectorXd::Zero(b.size());
+  // sin^3 u = (3 sin u - sin 3u) / 4; sin k(t - s) = sin kt cos ks - cos kt sin ks.
+  for (const auto& [k, c] : {std::pair{1, 0.75 - d}, std::pair{3, -0.25}}) {
+    V(numerics::FourierBasis::sin_index(k)) += c * std::cos(k * s);
+    V(numerics::FourierBasis::cos_index(k)) -= c * std::sin(k * s);
+  }
+  for (double u : {0.0, std::asin(0.01), -std::asin(0.01)}) ASSERT_NEAR(b.row(u + s).dot(V), 0.0, 1e-15);
+  problems::HarmonicForce hf;
+  ev->evaluate(VectorXd::Zero(b.size()), V, 1.0, false, hf);
+  const int M = 1 << 21;
+  VectorXd ref = VectorXd::Zero(b.size());
+  for (int i = 0; i < M; ++i) {
+    const Eigen::RowVectorXd r = b.row(2.0 * kPi * (i + 0.5) / M);
+    const double f = 2.5 * (r.dot(V) > 0 ? 1.0 : -1.0);
+    ref(0) += f / M;
+    for (int c = 1; c < b.size(); ++c) ref(c) += 2.0 * f * r(c) / M;
+  }
+  EXPECT_LT((hf.F - ref).cwiseAbs().maxCoeff(), 1e-5);
+}
+
 // Midpoint quadrature of an element's law over one period of z = E Z (2^21 points): the
 // reference for coefficients integrated between located crossings.
 VectorXd quadrature(const elements::Element& e, const numerics::FourierBasis& b, const VectorXd& Z) {

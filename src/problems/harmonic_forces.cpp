@@ -36,23 +36,51 @@ double locate(const FourierBasis& b, const VectorXd& X, const VectorXd& DX, doub
   return std::fmod(t, 2.0 * kPi);
 }
 
-// Angles between which x = E X is monotone, with x there: the samples and the located extrema
-// of x (sign changes of x'), so a shallow dip between two samples (a contact that starts to lift,
-// a rate that touches zero) is bracketed too. Ends at 2 pi.
 using Monotone = std::vector<std::pair<double, double>>;
+
+// A bound on |x'''| for x = E X: the sum over harmonics of k^3 times their amplitude.
+double third_derivative_bound(const FourierBasis& b, const VectorXd& X) {
+  double m = 0.0;
+  for (int k = 1; k <= b.harmonics(); ++k)
+    m += k * k * k * std::hypot(X(FourierBasis::cos_index(k)), X(FourierBasis::sin_index(k)));
+  return m;
+}
+
+// Angles between which x = E X is monotone, with x there: the samples and every extremum of x,
+// so a shallow dip between two samples (a contact that starts to lift, a rate that touches zero)
+// is bracketed too. An extremum is a zero of x': one where x' changes sign between two samples;
+// two where it keeps its sign there but dips across zero and back (a rate that flattens as it
+// crosses zero), found on either side of the extremum of x' in between. Such a dip is possible
+// only where x' at a sample is within the linear interpolation's error bound,
+// h^2 / 8 max |x'''|, of zero. Ends at 2 pi.
 Monotone monotone_pieces(const FourierBasis& b, const VectorXd& X, const VectorXd& DX, const VectorXd& x) {
   const int N = b.samples();
   const VectorXd dx = b.synthesis() * DX, DDX = b.derivative() * DX;
+  const double h = 2.0 * kPi / N, dip = h * h / 8.0 * third_derivative_bound(b, DX);
+  VectorXd ddx, DDDX;  // formed only where a dip is possible
   Monotone pts;
   pts.reserve(2 * N + 1);
+  auto extremum = [&](double lo, double hi, double below) {
+    double t = locate(b, DX, DDX, 0.0, lo, hi, below);
+    if (t < lo) t = hi;  // wrapped to 0 at the end of the period
+    pts.emplace_back(t, b.row(t).dot(X));
+  };
   for (int n = 0; n < N; ++n) {
     const int m = (n + 1) % N;
     const double lo = b.theta(n), hi = n + 1 == N ? 2.0 * kPi : b.theta(m);
     pts.emplace_back(lo, x(n));
-    if ((dx(n) >= 0.0) == (dx(m) >= 0.0)) continue;
-    double t = locate(b, DX, DDX, 0.0, lo, hi, dx(n));
-    if (t < lo) t = hi;  // wrapped to 0 at the end of the period
-    pts.emplace_back(t, b.row(t).dot(X));
+    if ((dx(n) >= 0.0) != (dx(m) >= 0.0)) {
+      extremum(lo, hi, dx(n));
+      continue;
+    }
+    if (std::min(std::fabs(dx(n)), std::fabs(dx(m))) > dip) continue;
+    if (ddx.size() == 0) ddx = b.synthesis() * DDX, DDDX = b.derivative() * DDX;
+    if ((ddx(n) >= 0.0) == (ddx(m) >= 0.0)) continue;  // x' monotone here: no dip
+    double tc = locate(b, DDX, DDDX, 0.0, lo, hi, ddx(n));
+    if (tc < lo) tc = hi;
+    if ((b.row(tc).dot(DX) >= 0.0) == (dx(n) >= 0.0)) continue;  // the dip stays on one side
+    extremum(lo, tc, dx(n));
+    extremum(tc, hi, -dx(n));
   }
   pts.emplace_back(2.0 * kPi, x(0));
   return pts;
