@@ -53,29 +53,37 @@ TEST(Hunting, RayleighTable41Rates) {
 }
 
 TEST(Hunting, InverseIterationFindsTheQrEigenvalueNearAShift) {
-  // model::eigenvalue_near (Table 4-1's perturbed critical eigenvalues) against Eigen's QR on a
-  // non-normal 18 x 18 matrix S D S^-1: from a shift next to each eigenvalue it converges to
-  // that eigenvalue; from a shift halfway between the pair +-5j (every other eigenvalue at least
-  // 10 away) it reports no fast convergence: two equal rivals.
-  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(18, 18);
-  D(0, 1) = 5.0, D(1, 0) = -5.0;  // +-5j
-  for (int k = 2; k < 18; k += 2) {
-    const double re = -10.0 - k, im = k % 4 == 0 ? 0.0 : 3.0 + k;
-    D(k, k) = D(k + 1, k + 1) = re;
-    D(k, k + 1) = im, D(k + 1, k) = -im;
-    if (im == 0.0) D(k + 1, k + 1) = re - 0.5;  // two real eigenvalues
+  // model::eigenvalue_near (Table 4-1's perturbed critical eigenvalues) against Eigen's QR of
+  // the state matrix of a non-normal 9-DOF pencil P (M, C, K) Q: nine decoupled oscillators
+  // mixed by random P and Q, which leave the eigenvalues alone. From a shift next to each
+  // eigenvalue it converges to that eigenvalue; from a shift halfway between the pair +-5j
+  // (every other eigenvalue at least 10 away) it reports no fast convergence: two equal rivals.
+  const int n = 9;
+  Eigen::VectorXd c(n), k(n);
+  c(0) = 0.0, k(0) = 25.0;  // +-5j
+  for (int i = 1; i < n; ++i) {
+    if (i % 2) c(i) = 100.0, k(i) = 1200.0 + 100.0 * i;  // two real eigenvalues
+    else c(i) = 20.0 + 2.0 * i, k(i) = 400.0 + 30.0 * i * i;  // a complex pair
   }
   std::srand(7);
-  const Eigen::MatrixXd S = Eigen::MatrixXd::Identity(18, 18) + 0.2 * Eigen::MatrixXd::Random(18, 18);
-  const Eigen::MatrixXd A = S * D * S.inverse();
-  const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
+  const Eigen::MatrixXd P = Eigen::MatrixXd::Identity(n, n) + 0.2 * Eigen::MatrixXd::Random(n, n);
+  const Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(n, n) + 0.2 * Eigen::MatrixXd::Random(n, n);
+  model::Pencil pen;
+  pen.M = P * Q, pen.C = P * c.asDiagonal() * Q, pen.K = P * k.asDiagonal() * Q;
+  Eigen::MatrixXd KC(n, 2 * n);
+  KC << pen.K, pen.C;
+  pen.S = -pen.M.partialPivLu().solve(KC);
+  const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(model::state_matrix(pen), false).eigenvalues();
+  double nearest_rival = 1e300;
   for (int i = 0; i < ev.size(); ++i) {
     const model::cplx lam = ev(i);
-    const std::optional<model::cplx> near = model::eigenvalue_near(A, lam + 1e-4, Eigen::VectorXcd::Ones(18));
+    if (std::fabs(std::abs(lam) - 5.0) > 1e-9) nearest_rival = std::min(nearest_rival, std::abs(lam));
+    const std::optional<model::cplx> near = model::eigenvalue_near(pen, lam + 1e-4, Eigen::VectorXcd::Ones(2 * n));
     ASSERT_TRUE(near.has_value()) << lam;
     EXPECT_LT(std::abs(*near - lam), 1e-11 * (1.0 + std::abs(lam))) << lam << " vs " << *near;
   }
-  const auto r = model::eigenvalue_near(A, 0.0, Eigen::VectorXcd::Ones(18));
+  ASSERT_GT(nearest_rival, 10.0);
+  const auto r = model::eigenvalue_near(pen, 0.0, Eigen::VectorXcd::Ones(2 * n));
   EXPECT_FALSE(r.has_value()) << "gave " << (r ? *r : model::cplx());
 }
 

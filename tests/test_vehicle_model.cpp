@@ -8,6 +8,7 @@
 #include "dfcont/analysis/case.hpp"
 #include "dfcont/analysis/hunting.hpp"
 #include "dfcont/models/builtin_models.hpp"
+#include "dfcont/models/expressions.hpp"
 #include "dfcont/problems/limit_cycle.hpp"
 #include "dfcont/simulation/steady_state.hpp"
 #include "test_util.hpp"
@@ -66,6 +67,21 @@ TEST(VehicleModel, DerivedParametersFollowTheirBase) {
   const auto m3 = m.with("f11", 1e6);
   EXPECT_TRUE(test::near_rel(m3.at(10).C(0, 0), 1e6 * std::pow(2.0, 2.0 / 3.0) / 10, 1e-14));
   EXPECT_TRUE(test::throws_with([&] { (void)m.with("f33", 1.0); }, {"no parameter 'f33'"}));  // derived
+}
+
+TEST(VehicleModel, DecimalLiteralsReadAsCxxDoes) {
+  // dfcont reads decimal literals itself, ahead of muParser's reader: each form against the
+  // compiler's own reading of the same literal; a malformed exponent stays an error.
+  models::SymbolTable t;
+  t.declare("x", "parameter", "test");
+  t.slot("x") = 2.0;
+  auto value = [&](const std::string& text) { return models::Expression(t, text, "test").value(); };
+  EXPECT_EQ(value("1.5e-3 * x"), 1.5e-3 * 2.0);
+  EXPECT_EQ(value("2E+2 + .25 + 4. + 0.1"), 2E+2 + .25 + 4. + 0.1);
+  EXPECT_EQ(value("x * 12345.678901234567e-3"), 2.0 * 12345.678901234567e-3);
+  EXPECT_EQ(value("x^2e0"), 4.0);
+  EXPECT_TRUE(test::throws_with([&] { (void)value("1e+ * x"); }, {"test = '1e+ * x'"}));
+  EXPECT_TRUE(test::throws_with([&] { (void)value("1.5.3 * x"); }, {"test = '1.5.3 * x'"}));
 }
 
 TEST(VehicleModel, AnyBaseParameterIsTheContinuationParameter) {

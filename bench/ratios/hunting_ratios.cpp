@@ -104,8 +104,8 @@ int main() {
   analysis::HuntingOptions dense = o;
   core::BranchRecord dr;
   double dms = 0.0;
-  for (int k = 0; k < 6 && dr.points().size() < 200; ++k) {
-    dense.steps.hmax *= 0.7;
+  for (int k = 0; k < 20 && dr.points().size() < 200; ++k) {
+    dense.steps.hmax *= 0.9;
     dms = best_ms(20, [&] { dr = analysis::trace_hunting(hc.model, dense); });
   }
   const std::size_t np = dr.points().size();

@@ -18,20 +18,34 @@ struct Scaled {
   int* evals;
   VectorXd x(const VectorXd& y) const { return y.cwiseProduct(s); }
   VectorXd y(const VectorXd& x) const { return x.cwiseQuotient(s); }
-  VectorXd F(const VectorXd& y) const {
-    VectorXd f(p.dim() - 1);
-    p.residual(x(y), f);
+  // Into existing storage: Newton evaluates this at every iterate, and for small problems an
+  // allocation costs as much as the residual.
+  void F(const VectorXd& y, VectorXd& f) const {
+    thread_local VectorXd xs;
+    xs = y.cwiseProduct(s);
+    f.resize(p.dim() - 1);
+    p.residual(xs, f);
     if (evals) ++*evals;
+  }
+  VectorXd F(const VectorXd& y) const {
+    VectorXd f;
+    F(y, f);
     return f;
   }
-  // Jacobian in scaled unknowns. With f0 = F(y) given, forward differences (m evaluations, enough
-  // for Newton); without, central differences (2m, for tangents that locate folds).
-  MatrixXd J(const VectorXd& y, const VectorXd* f0 = nullptr, bool* analytic = nullptr) const {
+  // Jacobian in scaled unknowns, into J. With f0 = F(y) given, forward differences (m
+  // evaluations, enough for Newton); without, central differences (2m, for tangents that locate
+  // folds).
+  void J(const VectorXd& y, MatrixXd& J, const VectorXd* f0 = nullptr, bool* analytic = nullptr) const {
     const int m = p.dim();
-    MatrixXd J(m - 1, m);
-    const bool an = p.jacobian(x(y), J);
+    J.resize(m - 1, m);
+    thread_local VectorXd xs;
+    xs = y.cwiseProduct(s);
+    const bool an = p.jacobian(xs, J);
     if (analytic) *analytic = an;
-    if (an) return J * s.asDiagonal();
+    if (an) {
+      J.array().rowwise() *= s.transpose().array();
+      return;
+    }
     VectorXd yp = y, ym = y;
     for (int j = 0; j < m; ++j) {
       const double h = (f0 ? 1e-8 : 1e-6) * std::max(1.0, std::fabs(y(j)));
@@ -45,7 +59,11 @@ struct Scaled {
       }
       yp(j) = y(j);
     }
-    return J;
+  }
+  MatrixXd J(const VectorXd& y) const {
+    MatrixXd out;
+    J(y, out);
+    return out;
   }
 };
 
@@ -54,14 +72,16 @@ bool finite(const VectorXd& v) { return v.allFinite(); }
 // A quasi-Newton iterate is kept while its residual falls at least by this factor.
 constexpr double kQuasiDecrease = 0.5;
 
-// The analytic or difference Jacobian at y (scaled); `analytic` says which.
-std::optional<MatrixXd> formed_jacobian(const Scaled& sp, const VectorXd& y, const VectorXd& f, bool& analytic,
-                                        Correction& c) {
+// The analytic or difference Jacobian at y (scaled) into J; `analytic` says which. False (with
+// the reason in c.why) where the problem cannot form it.
+bool formed_jacobian(const Scaled& sp, const VectorXd& y, const VectorXd& f, MatrixXd& J, bool& analytic,
+                     Correction& c) {
   try {
-    return sp.J(y, &f, &analytic);
+    sp.J(y, J, &f, &analytic);
+    return true;
   } catch (const Error& e) {
     c.why = e.what();
-    return std::nullopt;
+    return false;
   }
 }
 
@@ -77,11 +97,10 @@ Correction newton(const Scaled& sp, VectorXd y, const VectorXd& a, const VectorX
   double last_step = 0.0, last_res = 0.0;
   const bool broyden = quasi && quasi->rows() == m - 1 && quasi->cols() == m;
   MatrixXd Jq = broyden ? *quasi : MatrixXd();
-  VectorXd f_prev, dy;
+  VectorXd f, f_prev, dy, rhs(m);
   for (int it = 0; it <= o.max_newton; ++it) {
-    VectorXd f;
     try {
-      f = sp.F(y);
+      sp.F(y, f);
     } catch (const Error& e) {
       c.why = e.what();  // the residual is undefined here (e.g. outside a table): not a solution
       return c;
@@ -108,16 +127,13 @@ Correction newton(const Scaled& sp, VectorXd y, const VectorXd& a, const VectorX
       c.J.resize(0, 0);  // an approximation: the tangent forms its own
     } else {
       bool analytic = false;
-      auto J = formed_jacobian(sp, y, f, analytic, c);
-      if (!J) return c;
-      G.topRows(m - 1) = *J;
-      if (broyden) Jq = *J;
+      if (!formed_jacobian(sp, y, f, c.J, analytic, c)) return c;
+      G.topRows(m - 1) = c.J;
+      if (broyden) Jq = c.J;
       // Kept for the tangent only when analytic: forward differences are too coarse to locate folds.
-      if (analytic) c.J = std::move(*J);
-      else c.J.resize(0, 0);
+      if (!analytic) c.J.resize(0, 0);
     }
     G.row(m - 1) = a.transpose();
-    VectorXd rhs(m);
     rhs.head(m - 1) = -f;
     rhs(m - 1) = -a.dot(y - yref);
     lu.compute(G);
@@ -137,7 +153,7 @@ Correction newton(const Scaled& sp, VectorXd y, const VectorXd& a, const VectorX
       c.iterations = it;
       return c;
     }
-    f_prev = std::move(f), last_res = res;
+    f_prev.swap(f), last_res = res;
     y += dy;
     c.iterations = it + 1;
   }
@@ -162,13 +178,19 @@ int determinant_sign(const Eigen::FullPivLU<MatrixXd>& lu) {
 VectorXd null_vector(const Scaled& sp, const VectorXd& y, const VectorXd& prev, MatrixXd* J = nullptr,
                      int* orientation = nullptr) {
   const int m = sp.p.dim();
-  MatrixXd G(m, m);
-  if (J && J->rows() != m - 1) *J = sp.J(y);
-  G.topRows(m - 1) = J ? *J : sp.J(y);
+  thread_local MatrixXd G, Jy;
+  thread_local VectorXd rhs;
+  G.resize(m, m);
+  if (J && J->rows() != m - 1) sp.J(y, *J);
+  if (!J) sp.J(y, Jy);
+  G.topRows(m - 1) = J ? *J : Jy;
   G.row(m - 1) = prev.transpose();
-  VectorXd rhs = VectorXd::Zero(m);
+  rhs.setZero(m);
   rhs(m - 1) = 1.0;
-  const Eigen::FullPivLU<MatrixXd> lu(G);
+  // Full pivoting: partial pivoting, cheaper, moves the tangent by round-off, and that alone
+  // lost one of the half car's two DF rock-and-roll folds.
+  thread_local Eigen::FullPivLU<MatrixXd> lu;
+  lu.compute(G);
   VectorXd t = lu.solve(rhs);
   // t solves G t = e_m, so prev.t = 1 and det [J; t^T] = |t|^2 det G: the same sign.
   int sign = determinant_sign(lu);

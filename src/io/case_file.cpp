@@ -18,9 +18,10 @@ namespace po = boost::program_options;
 namespace {
 // Control bytes (a NUL would silently cut a number) are refused wherever a value comes from.
 void reject_control(const std::string& where, const std::string& key, const std::string& value) {
-  if (const std::size_t at = control_byte(key + value))
+  const std::size_t in_key = control_byte(key), in_value = in_key ? 0 : control_byte(value);
+  if (in_key || in_value)
     throw Error(where + ": key '" + shown(key) + "' = '" + shown(value) + "' has a control byte (at character " +
-                std::to_string(at > key.size() ? at - key.size() : at) + ")");
+                std::to_string(in_key ? in_key : in_value) + ")");
 }
 std::string key_name(const std::string& full) {
   const auto dot = full.rfind('.');
@@ -31,13 +32,6 @@ std::string section_of(const std::string& full) {
   return dot == std::string::npos ? "" : full.substr(0, dot);
 }
 
-// section_of(full) == section, without building the string: take_section runs over every key
-// for every section, and a vehicle case has hundreds of each.
-bool in_section(const std::string& full, const std::string& section) {
-  const auto dot = full.rfind('.');
-  if (dot == std::string::npos) return section.empty();
-  return dot == section.size() && full.compare(0, dot, section) == 0;
-}
 }  // namespace
 
 CaseConfig::CaseConfig(const std::string& path, const std::vector<std::string>& overrides) : path_(path) {
@@ -68,13 +62,14 @@ void CaseConfig::parse(std::istream& in) {
   } catch (const po::error& e) {
     throw Error(where() + ": " + e.what());
   }
-  for (const auto& o : parsed.options) {
-    const std::string value = o.value.empty() ? "" : o.value.front();
-    reject_control(where(), o.string_key, value);
-    if (values_.count(o.string_key)) throw Error(where() + ": key '" + o.string_key + "' is given twice");
+  const std::string at = where();
+  for (auto& o : parsed.options) {
+    std::string value = o.value.empty() ? "" : std::move(o.value.front());
+    reject_control(at, o.string_key, value);
     if (o.string_key.find('.') == std::string::npos)
-      throw Error(where() + ": key '" + o.string_key + "' is outside any [section]");
-    values_[o.string_key] = value;
+      throw Error(at + ": key '" + o.string_key + "' is outside any [section]");
+    if (!values_.emplace(o.string_key, std::move(value)).second)
+      throw Error(at + ": key '" + o.string_key + "' is given twice");
     order_.push_back(o.string_key);
   }
 }
@@ -215,13 +210,24 @@ std::vector<std::string> CaseConfig::sections(const std::string& prefix) const {
   return out;
 }
 
+const std::vector<std::size_t>& CaseConfig::keys_of(const std::string& section) const {
+  for (; order_indexed_ < order_.size(); ++order_indexed_) {
+    const std::string& k = order_[order_indexed_];
+    const auto dot = k.rfind('.');
+    by_section_[dot == std::string::npos ? std::string() : k.substr(0, dot)].push_back(order_indexed_);
+  }
+  static const std::vector<std::size_t> none;
+  const auto it = by_section_.find(section);
+  return it == by_section_.end() ? none : it->second;
+}
+
 std::map<std::string, std::string> CaseConfig::take_section(const std::string& section) {
   std::map<std::string, std::string> out;
-  for (const auto& k : order_)
-    if (in_section(k, section)) {
-      taken_.insert(k);
-      out[key_name(k)] = values_.at(k);
-    }
+  for (std::size_t i : keys_of(section)) {
+    const std::string& k = order_[i];
+    taken_.insert(k);
+    out[key_name(k)] = values_.at(k);
+  }
   return out;
 }
 

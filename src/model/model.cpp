@@ -43,7 +43,7 @@ void eval_or_zero(const AffineVector& a, int size, double p, VectorXd& v, bool d
   if (a.empty()) v.setZero(size);
   else eval(a, p, v, derivative);
 }
-void eval_all(const Model& model, double p, Matrices& m, bool derivative) {
+void eval_inputs(const Model& model, double p, Matrices& m, bool derivative) {
   const int n = model.n(), ni = model.ni();
   eval_rect(model.Bu, n, ni, p, m.Bu, derivative);
   eval_rect(model.Bd, n, ni, p, m.Bd, derivative);
@@ -54,6 +54,9 @@ void eval_all(const Model& model, double p, Matrices& m, bool derivative) {
     eval_or_zero(model.elements[e].g, ni, p, m.g[e], derivative);
     eval_or_zero(model.elements[e].gd, ni, p, m.gd[e], derivative);
   }
+}
+void eval_all(const Model& model, double p, Matrices& m, bool derivative, bool with_inputs) {
+  if (with_inputs) eval_inputs(model, p, m, derivative);
   eval(model.M, p, m.M, derivative);
   eval(model.C, p, m.C, derivative);
   eval(model.K, p, m.K, derivative);
@@ -159,17 +162,21 @@ Matrices Model::at(double p) const {
   return m;
 }
 
-void Model::at(double p, Matrices& m) const { eval_all(*this, p, m, false); }
+void Model::at(double p, Matrices& m, bool with_inputs) const { eval_all(*this, p, m, false, with_inputs); }
 
-void Model::dp(double p, Matrices& m) const { eval_all(*this, p, m, true); }
+void Model::dp(double p, Matrices& m, bool with_inputs) const { eval_all(*this, p, m, true, with_inputs); }
 
 VectorXcd element_inputs(const Matrices& m, const VectorXcd& X, double w) {
+  VectorXcd z;
+  element_inputs(m, X.real(), X.imag(), w, z);
+  return z;
+}
+
+void element_inputs(const Matrices& m, const VectorXd& Xr, const VectorXd& Xi, double w, VectorXcd& z) {
   // Z_e = c.X + jw d.X in real arithmetic.
-  const VectorXd Xr = X.real(), Xi = X.imag();
-  VectorXcd z(static_cast<int>(m.c.size()));
+  z.resize(static_cast<int>(m.c.size()));
   for (std::size_t e = 0; e < m.c.size(); ++e)
     z(static_cast<int>(e)) = cplx(m.c[e].dot(Xr) - w * m.d[e].dot(Xi), m.c[e].dot(Xi) + w * m.d[e].dot(Xr));
-  return z;
 }
 
 MatrixXcd dynamic_matrix(const Matrices& m, double w, const std::vector<cplx>& gains) {
@@ -191,34 +198,50 @@ void dynamic_matrix(const Matrices& m, double w, const std::vector<cplx>& gains,
     }
 }
 
-MatrixXd state_matrix(const Matrices& m, double w, const std::vector<cplx>& gains) {
+void pencil(const Matrices& m, double w, const std::vector<cplx>& gains, Pencil& out) {
   // Element output N_p z + (N_q/w) z', z = c.q + d.q', enters as mass, damping and stiffness.
   const int n = static_cast<int>(m.M.rows());
-  // [K C] in one block, so that one solve gives both halves of the last block row.
-  thread_local MatrixXd Me, KC;
-  Me = m.M;
-  KC.resize(n, 2 * n);
-  KC.leftCols(n) = m.K;
-  KC.rightCols(n) = m.C;
+  out.M = m.M;
+  out.C = m.C;
+  out.K = m.K;
   // Rank-one updates only where they add something: most elements have no velocity input
   // (d = 0), and friction at zero force has no gain.
   for (std::size_t e = 0; e < gains.size(); ++e) {
     const double np = gains[e].real(), nqw = w > 0.0 ? gains[e].imag() / w : 0.0;
     const bool has_d = !m.d[e].isZero();
     if (nqw != 0.0) {
-      if (has_d) Me.noalias() += (nqw * m.b[e]) * m.d[e].transpose();
-      KC.rightCols(n).noalias() += (nqw * m.b[e]) * m.c[e].transpose();
+      if (has_d) out.M.noalias() += (nqw * m.b[e]) * m.d[e].transpose();
+      out.C.noalias() += (nqw * m.b[e]) * m.c[e].transpose();
     }
     if (np != 0.0) {
-      if (has_d) KC.rightCols(n).noalias() += (np * m.b[e]) * m.d[e].transpose();
-      KC.leftCols(n).noalias() += (np * m.b[e]) * m.c[e].transpose();
+      if (has_d) out.C.noalias() += (np * m.b[e]) * m.d[e].transpose();
+      out.K.noalias() += (np * m.b[e]) * m.c[e].transpose();
     }
   }
+  // [K C] in one block, so that one solve gives both halves of the last block row.
+  thread_local MatrixXd KC;
+  KC.resize(n, 2 * n);
+  KC.leftCols(n) = out.K;
+  KC.rightCols(n) = out.C;
+  thread_local Eigen::PartialPivLU<MatrixXd> lu;
+  lu.compute(out.M);
+  out.S.noalias() = lu.solve(KC);
+  out.S = -out.S;
+}
+
+MatrixXd state_matrix(const Pencil& p) {
+  const Eigen::Index n = p.M.rows();
   MatrixXd A(2 * n, 2 * n);
   A.topLeftCorner(n, n).setZero();
   A.topRightCorner(n, n).setIdentity();
-  A.bottomRows(n) = -Me.partialPivLu().solve(KC);
+  A.bottomRows(n) = p.S;
   return A;
+}
+
+MatrixXd state_matrix(const Matrices& m, double w, const std::vector<cplx>& gains) {
+  thread_local Pencil p;
+  pencil(m, w, gains, p);
+  return state_matrix(p);
 }
 
 std::vector<cplx> linear_gains(const Model& model) {
@@ -238,33 +261,66 @@ std::vector<cplx> eigenvalues(const MatrixXd& A) {
   return v;
 }
 
-std::optional<cplx> eigenvalue_near(const MatrixXd& A, cplx shift, const VectorXcd& start) {
-  const Eigen::Index n = A.rows();
-  thread_local Eigen::PartialPivLU<MatrixXcd> lu;
-  MatrixXcd S = A.cast<cplx>();
-  S.diagonal().array() -= shift;
-  lu.compute(S);
-  VectorXcd v = start.normalized();
+namespace {
+// Inverse iteration from `start` with `solve(v, w)`: w = (A - shift)^-1 v. v^H w -> 1 / (lambda -
+// shift), each step dividing the error by |lambda' - shift| / |lambda - shift| (lambda' the next
+// nearest eigenvalue). `floor` is QR's own accuracy, eps ||A||: below it the estimates only jitter.
+template <class Solve>
+std::optional<cplx> inverse_iteration(Solve&& solve, cplx shift, const VectorXcd& start, Eigen::Index n, double floor) {
+  thread_local VectorXcd v, w;
+  v = start;
+  v /= v.norm();
   if (!(v.allFinite() && v.size() == n)) return std::nullopt;
-  // w = (A - shift)^-1 v, and v^H w -> 1 / (lambda - shift); each step divides the error by
-  // |lambda' - shift| / |lambda - shift| (lambda' the next nearest eigenvalue).
   cplx lam(std::nan(""), 0.0);
   double prev_change = 0.0;
-  // QR's own accuracy, eps ||A||, is the floor: below it the estimates only jitter.
-  const double floor = 16.0 * std::numeric_limits<double>::epsilon() * A.cwiseAbs().rowwise().sum().maxCoeff();
   for (int it = 0; it < 12; ++it) {
-    const VectorXcd w = lu.solve(v);
+    solve(v, w);
     const cplx mu = v.dot(w);
     if (!w.allFinite() || mu == 0.0) return std::nullopt;
     const cplx next = shift + 1.0 / mu;
-    const double change = std::abs(next - lam);
+    // |.| as sqrt(norm): hypot's care for overflow is not needed for a stopping test.
+    const double change = std::sqrt(std::norm(next - lam));
     lam = next;
-    v = w.normalized();
-    if (it > 0 && change <= 1e-14 * std::abs(lam) + floor) return lam;
+    v = w / w.norm();
+    if (it > 0 && change <= 1e-14 * std::sqrt(std::norm(lam)) + floor) return lam;
     if (it > 1 && change > 1e-2 * prev_change) return std::nullopt;  // slow: a rival eigenvalue
     prev_change = change;
   }
   return std::nullopt;
+}
+}  // namespace
+
+std::optional<cplx> eigenvalue_near(const Pencil& p, cplx shift, const VectorXcd& start) {
+  // (A - s)[x; y] = [r1; r2] with A = [0 I; -M^-1 K  -M^-1 C]: y = r1 + s x and
+  // (K + s C + s^2 M) x = -M r2 - (C + s M) r1. Scratch per thread: this runs twice per point.
+  const Eigen::Index n = p.M.rows();
+  thread_local Eigen::PartialPivLU<MatrixXcd> lu;
+  thread_local MatrixXcd Q;
+  thread_local VectorXd ur, ui, vr, vi;
+  thread_local VectorXcd rhs;
+  Q.resize(n, n);
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = 0; i < n; ++i) Q(i, j) = p.K(i, j) + shift * (p.C(i, j) + shift * p.M(i, j));
+  lu.compute(Q);
+  thread_local VectorXcd t, x;
+  auto solve = [&](const VectorXcd& v, VectorXcd& out) {
+    const auto r1 = v.head(n), r2 = v.tail(n);
+    // -(M (r2 + s r1) + C r1) in real arithmetic.
+    t = r2 + shift * r1;
+    ur = t.real(), ui = t.imag(), vr = r1.real(), vi = r1.imag();
+    rhs.resize(n);
+    rhs.real().noalias() = -p.M.lazyProduct(ur);
+    rhs.real().noalias() -= p.C.lazyProduct(vr);
+    rhs.imag().noalias() = -p.M.lazyProduct(ui);
+    rhs.imag().noalias() -= p.C.lazyProduct(vi);
+    x = lu.solve(rhs);
+    out.resize(2 * n);
+    out.head(n) = x;
+    out.tail(n) = r1 + shift * x;
+  };
+  // The state matrix's rows: n of one identity entry, n of S.
+  const double norm = std::max(1.0, p.S.cwiseAbs().rowwise().sum().maxCoeff());
+  return inverse_iteration(solve, shift, start, 2 * n, 16.0 * std::numeric_limits<double>::epsilon() * norm);
 }
 
 HopfPoint linear_hopf(const Model& model, double lo, double hi, int scan) {

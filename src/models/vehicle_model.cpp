@@ -370,11 +370,13 @@ Snapshot Definition::assemble(const core::ParameterSet& values) {
   return S;
 }
 
-// c0 + cp p + ci/p through three samples, checked at two more.
+// c0 + cp p + ci/p through three samples, checked at two more. `what()` names the entry in the
+// error: built only then (a car has a thousand entries, and their names cost more than the fit).
 struct Fit {
   std::array<double, 5> p;
   std::string parameter;
-  model::Affine operator()(const std::array<double, 5>& v, const std::string& what) const {
+  template <class Name>
+  model::Affine operator()(const std::array<double, 5>& v, const Name& what) const {
     double s = 0.0;
     for (double x : v) s = std::max(s, std::abs(x));
     model::Affine a;
@@ -394,7 +396,7 @@ struct Fit {
     }
     for (int i = 3; i < 5; ++i)
       if (std::abs(a.at(p[i]) - v[i]) > 1e-9 * s)
-        throw Error(what + " is not of the form c0 + c1 " + parameter + " + c2/" + parameter + " (" + fmt(v[0]) + " at " +
+        throw Error(what() + " is not of the form c0 + c1 " + parameter + " + c2/" + parameter + " (" + fmt(v[0]) + " at " +
                     parameter + " = " + fmt(p[0]) + ", " + fmt(v[i]) + " at " + fmt(p[i]) +
                     "): only such entries can follow the continuation in " + parameter + "; continue another parameter");
     return a;
@@ -413,7 +415,7 @@ model::Model Definition::build(const core::ParameterSet& values) {
     S[static_cast<std::size_t>(i)] = assemble(at);
   }
   const int n = static_cast<int>(dofs_.size()), ni = static_cast<int>(inputs_.size());
-  auto entry = [&](auto get, const std::string& what) {
+  auto entry = [&](auto get, const auto& what) {
     std::array<double, 5> v;
     for (std::size_t i = 0; i < 5; ++i) v[i] = get(S[i]);
     return fit(v, what);
@@ -423,14 +425,14 @@ model::Model Definition::build(const core::ParameterSet& values) {
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < cols; ++j)
         out[i][j] = entry([&](const Snapshot& s) { return (s.*mat)(i, j); },
-                          std::string(label) + "(" + dofs_[i] + ", " + colnames[j] + ")");
+                          [&] { return std::string(label) + "(" + dofs_[i] + ", " + colnames[j] + ")"; });
     return out;
   };
   auto vec = [&](VectorXd ElementSnap::*v, std::size_t e, const char* label, const std::vector<std::string>& names) {
     model::AffineVector out(names.size());
     for (std::size_t j = 0; j < names.size(); ++j)
       out[j] = entry([&](const Snapshot& s) { return (s.elements[e].*v)(static_cast<long>(j)); },
-                     "element '" + S[0].elements[e].name + "' " + label + "(" + names[j] + ")");
+                     [&] { return "element '" + S[0].elements[e].name + "' " + label + "(" + names[j] + ")"; });
     return out;
   };
   model::Model m(name, dofs_, parameter, units);
@@ -443,7 +445,7 @@ model::Model Definition::build(const core::ParameterSet& values) {
   m.Bu = matrix(&Snapshot::Bu, "B", ni, inputs_);
   m.Bd = matrix(&Snapshot::Bd, "Bd", ni, inputs_);
   for (int k = 0; k < ni; ++k)
-    m.lag[k] = entry([&](const Snapshot& s) { return s.lag(k); }, "lag of input '" + inputs_[k] + "'");
+    m.lag[k] = entry([&](const Snapshot& s) { return s.lag(k); }, [&] { return "lag of input '" + inputs_[k] + "'"; });
   for (std::size_t e = 0; e < S[0].elements.size(); ++e) {
     const ElementSnap& es = S[0].elements[e];
     for (std::size_t i = 1; i < 5; ++i)

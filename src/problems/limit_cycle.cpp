@@ -28,6 +28,19 @@ VectorXcd LimitCycle::X(const VectorXd& x) const {
   return X;
 }
 
+void LimitCycle::X(const VectorXd& x, VectorXd& re, VectorXd& im) const {
+  re.resize(n_), im.resize(n_);
+  int k = 0;
+  for (int j = 0; j < n_; ++j) {
+    if (j == ref_) {
+      re(j) = x(iA()), im(j) = 0.0;
+      continue;
+    }
+    re(j) = x(2 * k), im(j) = x(2 * k + 1);
+    ++k;
+  }
+}
+
 VectorXd LimitCycle::pack(const VectorXcd& Xin, double w, double p) const {
   const cplx rot = std::abs(Xin(ref_)) > 0 ? std::conj(Xin(ref_)) / std::abs(Xin(ref_)) : cplx(1.0);
   const VectorXcd X = Xin * rot;
@@ -54,7 +67,7 @@ std::vector<cplx> LimitCycle::gains(const model::Matrices& mats, const VectorXcd
 
 const model::Matrices& LimitCycle::matrices(double p) const {
   if (!(p == work_p_)) {
-    m_->at(p, work_);
+    m_->at(p, work_, false);
     work_p_ = p;
   }
   return work_;
@@ -62,15 +75,21 @@ const model::Matrices& LimitCycle::matrices(double p) const {
 
 void LimitCycle::residual(const VectorXd& x, VectorXd& F) const {
   const double w = x(iw()), p = x(ip());
-  const VectorXcd Xv = X(x);
+  // Scratch per thread: the residual runs at every Newton iterate.
+  thread_local VectorXd Xr, Xi, rr, ri;
+  thread_local VectorXcd z;
+  thread_local MatrixXd Kd;
+  X(x, Xr, Xi);
   matrices(p);
   // r = (K - w^2 M + jw C) X + sum_e N_e Z_e b_e, without forming the dynamic matrix.
-  const VectorXcd z = model::element_inputs(work_, Xv, w);
-  // In real arithmetic, r = rr + j ri.
-  const VectorXd Xr = Xv.real(), Xi = Xv.imag();
-  thread_local MatrixXd Kd;
+  model::element_inputs(work_, Xr, Xi, w, z);
+  // In real arithmetic, r = rr + j ri. Coefficient-wise products: for these few DOFs the
+  // general matrix-vector kernel's set-up costs more than the product.
   Kd = work_.K - w * w * work_.M;
-  VectorXd rr = Kd * Xr - w * (work_.C * Xi), ri = Kd * Xi + w * (work_.C * Xr);
+  rr.noalias() = Kd.lazyProduct(Xr);
+  rr.noalias() -= w * work_.C.lazyProduct(Xi);
+  ri.noalias() = Kd.lazyProduct(Xi);
+  ri.noalias() += w * work_.C.lazyProduct(Xr);
   for (std::size_t e = 0; e < m_->elements.size(); ++e) {
     const cplx ze = z(static_cast<int>(e));
     const cplx f = m_->elements[e].element->sidf(std::abs(ze), w) * ze;
@@ -101,8 +120,11 @@ void LimitCycle::dof_columns(const model::MatrixXcd& D, const VectorXcd& z, cons
   const std::size_t ne = g.size();
   int k = 0;
   for (std::size_t e = 0; e < ne; ++e) k += g[e] != 0.0;
+  // Sized for every element once, used for the k that move (k changes from call to call).
   thread_local MatrixXd Pr, Pi, Wr, Wi, GR, GI, HR, HI;
-  Pr.resize(n_, k), Pi.resize(n_, k), Wr.resize(k, n_), Wi.resize(k, n_);
+  const Eigen::Index cap = static_cast<Eigen::Index>(ne);
+  if (Pr.rows() != n_ || Pr.cols() != cap) Pr.resize(n_, cap), Pi.resize(n_, cap), Wr.resize(cap, n_), Wi.resize(cap, n_);
+  const int moving = k;
   k = 0;
   for (std::size_t e = 0; e < ne; ++e) {
     if (g[e] == 0.0) continue;
@@ -113,7 +135,9 @@ void LimitCycle::dof_columns(const model::MatrixXcd& D, const VectorXcd& z, cons
     Wi.row(k) = ((zr * w) * work_.d[e] - zi * work_.c[e]).transpose();
     ++k;
   }
-  GR.noalias() = Pr * Wr, GI.noalias() = Pi * Wr, HR.noalias() = Pr * Wi, HI.noalias() = Pi * Wi;
+  const auto pr = Pr.leftCols(moving), pi = Pi.leftCols(moving);
+  const auto wr = Wr.topRows(moving), wi = Wi.topRows(moving);
+  GR.noalias() = pr * wr, GI.noalias() = pi * wr, HR.noalias() = pr * wi, HI.noalias() = pi * wi;
   const double inv = 1.0 / std::max(std::fabs(scale_(iA())), 1e-300);
   int col = 0;
   for (int j = 0; j < n_; ++j) {
@@ -135,14 +159,16 @@ bool LimitCycle::jacobian(const VectorXd& x, MatrixXd& J) const {
   // r = D(w, p, N(|Z|)) X with Z_e = a_e.X, a_e = c_e + jw d_e. For an unknown t:
   // dr/dt = D dX/dt + (dD/dt at fixed N) X + sum_e N'_e d|Z_e|/dt b_e Z_e.
   const double w = x(iw()), p = x(ip());
-  const VectorXcd Xv = X(x);
+  thread_local VectorXd Xr, Xi;
+  thread_local VectorXcd z;
+  X(x, Xr, Xi);
   matrices(p);
   if (!(p == dwork_p_)) {
-    m_->dp(p, dwork_);
+    m_->dp(p, dwork_, false);
     dwork_p_ = p;
   }
   const std::size_t ne = m_->elements.size();
-  const VectorXcd z = model::element_inputs(work_, Xv, w);
+  model::element_inputs(work_, Xr, Xi, w, z);
   // Per-thread scratch: the Jacobian is formed at every Newton step. g_e = N'_e Z_e / |Z_e|, so
   // that a column's gain term is g_e Re(conj(Z_e) dZ_e) b_e: one real product per element.
   thread_local std::vector<cplx> N, dN, dNw, g;
@@ -161,7 +187,6 @@ bool LimitCycle::jacobian(const VectorXd& x, MatrixXd& J) const {
   dof_columns(D, z, g, w, J);
   // The frequency and parameter columns in real arithmetic (t = tr + j ti): t starts as the part
   // of dr/dt at fixed gains, then gets the gains' amplitude derivatives through dz = dZ_e/dt.
-  const VectorXd Xr = Xv.real(), Xi = Xv.imag();
   thread_local VectorXd tr, ti;
   thread_local VectorXcd dz;
   dz.resize(static_cast<Eigen::Index>(ne));
@@ -175,8 +200,10 @@ bool LimitCycle::jacobian(const VectorXd& x, MatrixXd& J) const {
     put_column(J, col, tr, ti);
   };
   // Frequency: d/dw of (K - w^2 M + jw C) X is (-2w M + j C) X; dZ_e = j d_e.X.
-  tr.noalias() = -2.0 * w * (work_.M * Xr) - work_.C * Xi;
-  ti.noalias() = -2.0 * w * (work_.M * Xi) + work_.C * Xr;
+  tr.noalias() = (-2.0 * w) * work_.M.lazyProduct(Xr);
+  tr.noalias() -= work_.C.lazyProduct(Xi);
+  ti.noalias() = (-2.0 * w) * work_.M.lazyProduct(Xi);
+  ti.noalias() += work_.C.lazyProduct(Xr);
   for (std::size_t e = 0; e < ne; ++e) {
     const int ie = static_cast<int>(e);
     dz(ie) = cplx(-work_.d[e].dot(Xi), work_.d[e].dot(Xr));
@@ -184,9 +211,12 @@ bool LimitCycle::jacobian(const VectorXd& x, MatrixXd& J) const {
   }
   column(iw());
   // Parameter: every affine entry.
-  const MatrixXd Kp = dwork_.K - w * w * dwork_.M;
-  tr.noalias() = Kp * Xr - w * (dwork_.C * Xi);
-  ti.noalias() = Kp * Xi + w * (dwork_.C * Xr);
+  thread_local MatrixXd Kp;
+  Kp = dwork_.K - w * w * dwork_.M;
+  tr.noalias() = Kp.lazyProduct(Xr);
+  tr.noalias() -= w * dwork_.C.lazyProduct(Xi);
+  ti.noalias() = Kp.lazyProduct(Xi);
+  ti.noalias() += w * dwork_.C.lazyProduct(Xr);
   for (std::size_t e = 0; e < ne; ++e) {
     const int ie = static_cast<int>(e);
     const VectorXd &dc = dwork_.c[e], &dd = dwork_.d[e];
@@ -313,20 +343,20 @@ Critical critical(const MatrixXd& state, double w) {
   Critical c;
   c.ev = model::eigenvalues(state);
   for (std::size_t i = 1; i < c.ev.size(); ++i)
-    if (std::abs(c.ev[i] - cplx(0, w)) < std::abs(c.ev[c.best] - cplx(0, w))) c.best = i;
+    if (std::norm(c.ev[i] - cplx(0, w)) < std::norm(c.ev[c.best] - cplx(0, w))) c.best = i;
   return c;
 }
 }  // namespace
 
-// The critical eigenvalue of `state`: the one nearest jw, found by inverse iteration from jw on
-// the cycle's own mode v = [X; jw X] (at the cycle's amplitude it is exactly jw with that mode;
-// a perturbation of the amplitude moves it by O(xi)). A few complex solves instead of a QR; a
-// rival eigenvalue nearly as close falls back to the full spectrum. Both perturbations take the
-// same path, so that where they do not differ (a linear locus: a neutral family) neither do
-// their margins.
-cplx critical_eigenvalue(const MatrixXd& state, double w, const VectorXcd& v) {
-  if (const std::optional<cplx> near = model::eigenvalue_near(state, cplx(0.0, w), v)) return *near;
-  const Critical c = critical(state, w);
+// The critical eigenvalue of the pencil: the one nearest jw, found by inverse iteration from jw
+// on the cycle's own mode v = [X; jw X] (at the cycle's amplitude it is exactly jw with that
+// mode; a perturbation of the amplitude moves it by O(xi)). A few n x n complex solves instead of
+// a QR; a rival eigenvalue nearly as close falls back to the full spectrum. Both perturbations
+// take the same path, so that where they do not differ (a linear locus: a neutral family)
+// neither do their margins.
+cplx critical_eigenvalue(const model::Pencil& p, double w, const VectorXcd& v) {
+  if (const std::optional<cplx> near = model::eigenvalue_near(p, cplx(0.0, w), v)) return *near;
+  const Critical c = critical(model::state_matrix(p), w);
   return c.ev[c.best];
 }
 
@@ -337,18 +367,20 @@ Stability table41_stability(const LimitCycle& lc, const VectorXd& x, double xi) 
   VectorXcd v(2 * X.size());
   v << X, cplx(0.0, w) * X;
   Stability s;
-  const MatrixXd plus_state = model::state_matrix(mats, w, lc.gains(mats, X * (1 + xi), w));
-  s.re_plus = critical_eigenvalue(plus_state, w, v).real();
-  s.re_minus = critical_eigenvalue(model::state_matrix(mats, w, lc.gains(mats, X * (1 - xi), w)), w, v).real();
+  thread_local model::Pencil plus, minus;
+  model::pencil(mats, w, lc.gains(mats, X * (1 + xi), w), plus);
+  model::pencil(mats, w, lc.gains(mats, X * (1 - xi), w), minus);
+  s.re_plus = critical_eigenvalue(plus, w, v).real();
+  s.re_minus = critical_eigenvalue(minus, w, v).real();
   // The other eigenvalues move by O(xi) with the perturbation: read them off the A(1 + xi) spectrum.
-  const Critical plus = critical(plus_state, w);
-  const cplx c = plus.ev[plus.best];
-  s.eigenvalues = plus.ev;
+  const Critical all = critical(model::state_matrix(plus), w);
+  const cplx c = all.ev[all.best];
+  s.eigenvalues = all.ev;
   s.other_max_re = -1e300;
-  for (std::size_t i = 0; i < plus.ev.size(); ++i) {
-    if (i == plus.best || std::abs(plus.ev[i] - std::conj(c)) < 1e-9 * (1 + std::abs(c))) continue;
-    s.others.push_back(plus.ev[i]);
-    s.other_max_re = std::max(s.other_max_re, plus.ev[i].real());
+  for (std::size_t i = 0; i < all.ev.size(); ++i) {
+    if (i == all.best || std::abs(all.ev[i] - std::conj(c)) < 1e-9 * (1 + std::abs(c))) continue;
+    s.others.push_back(all.ev[i]);
+    s.other_max_re = std::max(s.other_max_re, all.ev[i].real());
   }
   const bool cycle_stable = s.re_plus < 0.0 && s.re_minus > 0.0;
   s.stable = cycle_stable && s.other_max_re < 0.0;

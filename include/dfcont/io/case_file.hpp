@@ -61,6 +61,11 @@ class CaseConfig {
   std::string path_;
   std::optional<std::string> dir_;  // set for a case given as text
   std::vector<std::string> order_;                 // keys in file order
+  // Positions in order_ of each section's keys, for the first order_indexed_ keys: a vehicle
+  // case has hundreds of sections and keys, and scanning every key per section was quadratic.
+  mutable std::map<std::string, std::vector<std::size_t>, std::less<>> by_section_;
+  mutable std::size_t order_indexed_ = 0;
+  const std::vector<std::size_t>& keys_of(const std::string& section) const;
   std::map<std::string, std::string> values_;      // file values after full-key overrides
   std::map<std::string, std::string> bare_;        // "key=value" overrides not in the file
   std::map<std::string, std::string> bare_taken_;  // bare key -> full key that took it

@@ -96,9 +96,11 @@ class Model {
   void validate() const;
   Matrices at(double p) const;
   // Same, into existing storage (no allocation once sized): for residuals in hot loops.
-  void at(double p, Matrices& out) const;
+  // `with_inputs` false leaves the input terms (Bu, Bd, lag, g, gd) as they were: an autonomous
+  // problem (a limit cycle) never reads them.
+  void at(double p, Matrices& out, bool with_inputs = true) const;
   // Derivatives of every entry with respect to the parameter (analytic Jacobians).
-  void dp(double p, Matrices& out) const;
+  void dp(double p, Matrices& out, bool with_inputs = true) const;
 
  private:
   std::string name_, units_, parameter_;
@@ -110,14 +112,23 @@ class Model {
 
 // Complex amplitude of each element input for q = Re(X e^{jwt}).
 VectorXcd element_inputs(const Matrices& m, const VectorXcd& X, double w);
+// Same from X = Xr + j Xi, into existing storage (hot loops).
+void element_inputs(const Matrices& m, const VectorXd& Xr, const VectorXd& Xi, double w, VectorXcd& z);
 
 // Dynamic stiffness -w^2 M + jw C + K + sum_e N_e b_e (c_e + jw d_e)^T.
 MatrixXcd dynamic_matrix(const Matrices& m, double w, const std::vector<cplx>& gains);
 // Same, into existing storage (hot loops).
 void dynamic_matrix(const Matrices& m, double w, const std::vector<cplx>& gains, MatrixXcd& D);
 
-// First-order state matrix of the quasi-linear system with frozen gains N_e at frequency w
-// (an element's N_q/w acts as damping on its input).
+// The quasi-linear system with frozen gains N_e at frequency w as a second-order pencil
+// M q'' + C q' + K q = 0 (an element's N_q/w acts as damping on its input).
+struct Pencil {
+  MatrixXd M, C, K;
+  MatrixXd S;  // -M^-1 [K C]: the state matrix's last n rows
+};
+void pencil(const Matrices& m, double w, const std::vector<cplx>& gains, Pencil& out);
+// Its first-order state matrix [0 I; -M^-1 K  -M^-1 C].
+MatrixXd state_matrix(const Pencil& p);
 MatrixXd state_matrix(const Matrices& m, double w, const std::vector<cplx>& gains);
 
 // Gains of the small-amplitude linear model (each element's linear_gain()).
@@ -126,11 +137,13 @@ std::vector<cplx> linear_gains(const Model& model);
 // Eigenvalues of a state matrix, sorted by decreasing real part.
 std::vector<cplx> eigenvalues(const MatrixXd& A);
 
-// The eigenvalue of A nearest the shift, by inverse iteration from `start` (a guess of its
-// eigenvector): a few complex solves instead of a full QR when a good shift is known (an
-// eigenvalue moved by a small perturbation). Empty when the iteration does not converge fast,
-// i.e. when another eigenvalue lies nearly as close to the shift: the caller must then solve.
-std::optional<cplx> eigenvalue_near(const MatrixXd& A, cplx shift, const VectorXcd& start);
+// The eigenvalue of the pencil's state matrix A nearest the shift, by inverse iteration from
+// `start` (a guess of its eigenvector, a state vector [q; q']): a few complex solves instead of
+// a full QR when a good shift is known (an eigenvalue moved by a small perturbation). Each solve
+// with A - shift reduces to one with the n x n K + shift C + shift^2 M, A never formed. Empty
+// when the iteration does not converge fast, i.e. when another eigenvalue lies nearly as close
+// to the shift: the caller must then solve.
+std::optional<cplx> eigenvalue_near(const Pencil& p, cplx shift, const VectorXcd& start);
 
 // Linear critical parameter: where the least damped eigenvalue of the linear model
 // crosses the imaginary axis, by bisection in [lo, hi] after a scan of `scan` points.

@@ -46,13 +46,16 @@ class LimitCycle : public core::Problem {
   int ip() const { return 2 * (n_ - 1) + 1; }
   int iA() const { return 2 * (n_ - 1) + 2; }
   VectorXcd X(const VectorXd& x) const;
+  // Same, split into real and imaginary parts in existing storage (residuals, Jacobians).
+  void X(const VectorXd& x, VectorXd& re, VectorXd& im) const;
   VectorXd pack(const VectorXcd& X, double w, double p) const;  // A = |X_r| after rotating X_r real
   std::vector<cplx> gains(const model::Matrices& mats, const VectorXcd& X, double w) const;
   // Sets typical magnitudes from a point (used for scaling the unknowns and the equations).
   void set_reference(const VectorXd& x);
   const model::Model& model() const { return *m_; }
   // The model's matrices at p, evaluated once per parameter value (residual, Jacobian and the
-  // stability verdict at one point share them; the model must not change during a trace).
+  // stability verdict at one point share them; the model must not change during a trace). Its
+  // input terms (Bu, Bd, lag, g, gd) are not evaluated: a limit cycle is autonomous.
   const model::Matrices& matrices(double p) const;
   int ref() const { return ref_; }
 
