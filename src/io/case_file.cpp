@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 
 #include "dfcont/error.hpp"
 
@@ -26,10 +27,6 @@ void reject_control(const std::string& where, const std::string& key, const std:
 std::string key_name(const std::string& full) {
   const auto dot = full.rfind('.');
   return dot == std::string::npos ? full : full.substr(dot + 1);
-}
-std::string section_of(const std::string& full) {
-  const auto dot = full.rfind('.');
-  return dot == std::string::npos ? "" : full.substr(0, dot);
 }
 
 }  // namespace
@@ -204,8 +201,9 @@ std::string CaseConfig::choice(const std::string& key, const std::vector<std::st
 std::vector<std::string> CaseConfig::sections(const std::string& prefix) const {
   std::vector<std::string> out;
   for (const auto& k : order_) {
-    const std::string s = section_of(k);
-    if (s.rfind(prefix, 0) == 0 && std::find(out.begin(), out.end(), s) == out.end()) out.push_back(s);
+    const auto dot = k.rfind('.');
+    const std::string_view s = dot == std::string::npos ? std::string_view() : std::string_view(k).substr(0, dot);
+    if (s.starts_with(prefix) && std::find(out.begin(), out.end(), s) == out.end()) out.emplace_back(s);
   }
   return out;
 }
@@ -260,16 +258,21 @@ std::vector<CaseConfig::KeyUse> CaseConfig::uses() const {
 }
 
 void CaseConfig::finish() const {
-  // Suggestions come from the keys the readers asked for (given or not): exactly the keys accepted.
-  std::vector<std::string> asked(taken_.begin(), taken_.end()), bare_asked;
-  for (const auto& k : asked) bare_asked.push_back(key_name(k));
+  // Suggestions come from the keys the readers asked for (given or not): exactly the keys
+  // accepted. Listed only for the message: a case with no unknown key never builds them.
+  auto asked = [&] { return std::vector<std::string>(taken_.begin(), taken_.end()); };
+  auto bare_asked = [&] {
+    std::vector<std::string> b;
+    for (const auto& k : taken_) b.push_back(key_name(k));
+    return b;
+  };
   for (const auto& k : order_)
     if (!taken_.count(k))
       throw Error(where() + ": unknown key '" + k + "'" + (overridden_.count(k) ? " (from --set)" : "") +
-                  did_you_mean(k, asked));
+                  did_you_mean(k, asked()));
   for (const auto& [k, v] : bare_)
     if (!bare_taken_.count(k))
-      throw Error("--set " + shown(k) + "=" + shown(v) + ": unknown key" + did_you_mean(k, bare_asked));
+      throw Error("--set " + shown(k) + "=" + shown(v) + ": unknown key" + did_you_mean(k, bare_asked()));
 }
 
 }  // namespace dfcont::io

@@ -86,11 +86,13 @@ bool is_name(const std::string& s) {
          std::all_of(s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
 }
 
-std::string trim(const std::string& s) {
+std::string_view trim_view(std::string_view s) {
   const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return "";
+  if (b == std::string_view::npos) return {};
   return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
 }
+
+std::string trim(const std::string& s) { return std::string(trim_view(s)); }
 
 std::vector<std::string> unit_list(const std::string& text, std::size_t n, const std::string& where) {
   std::vector<std::string> u;

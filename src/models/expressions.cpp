@@ -9,6 +9,7 @@
 #include <fstream>
 #include <functional>
 #include <set>
+#include <string_view>
 
 #include "dfcont/error.hpp"
 #include "dfcont/io/text.hpp"
@@ -21,21 +22,37 @@ using io::trim;
 }  // namespace
 
 KeyLocator::KeyLocator(const std::string& path) : path_(path) {
-  std::ifstream in(path);
-  std::string line, section;
-  for (int no = 1; std::getline(in, line); ++no) {
-    const std::string t = trim(line);
+  // One read and views into it: a vehicle case has hundreds of lines, and copies of each line
+  // and its parts were a twentieth of the whole load.
+  std::ifstream in(path, std::ios::binary);
+  std::string text;
+  if (in) {
+    in.seekg(0, std::ios::end);
+    text.resize(static_cast<std::size_t>(std::max<std::streamoff>(in.tellg(), 0)));
+    in.seekg(0, std::ios::beg);
+    in.read(text.data(), static_cast<std::streamsize>(text.size()));
+    text.resize(static_cast<std::size_t>(in.gcount()));
+  }
+  std::string section;
+  std::size_t at = 0;
+  for (int no = 1; at < text.size(); ++no) {
+    const std::size_t end = std::min(text.find('\n', at), text.size());
+    const std::string_view t = io::trim_view(std::string_view(text).substr(at, end - at));
+    at = end + 1;
     if (t.empty() || t[0] == '#' || t[0] == ';') continue;
     if (t[0] == '[') {
-      section = trim(t.substr(1, t.find(']') == std::string::npos ? std::string::npos : t.find(']') - 1));
+      const auto close = t.find(']');
+      section = std::string(io::trim_view(t.substr(1, close == std::string_view::npos ? std::string_view::npos : close - 1)));
       sections_.emplace(section, no);
       continue;
     }
     const auto eq = t.find('=');
-    if (eq == std::string::npos) continue;
+    if (eq == std::string_view::npos) continue;
     const auto hash = t.find('#', eq);
-    const std::string comment = hash == std::string::npos ? "" : trim(t.substr(hash + 1));
-    lines_[(section.empty() ? "" : section + ".") + trim(t.substr(0, eq))] = {no, comment};
+    const std::string_view comment = hash == std::string_view::npos ? std::string_view() : io::trim_view(t.substr(hash + 1));
+    std::string key = section.empty() ? std::string() : section + ".";
+    key += io::trim_view(t.substr(0, eq));
+    lines_[std::move(key)] = {no, std::string(comment)};
   }
 }
 
@@ -48,7 +65,12 @@ std::string KeyLocator::where_section(const std::string& section) const {
 std::string KeyLocator::where(const std::string& key) const {
   const auto it = lines_.find(key);
   if (it == lines_.end()) return "command line: key '" + key + "'";
-  return "case file " + path_ + " line " + std::to_string(it->second.first) + ": key '" + key + "'";
+  // Built in one buffer: every compiled expression keeps its own.
+  const std::string line = std::to_string(it->second.first);
+  std::string w;
+  w.reserve(path_.size() + line.size() + key.size() + 24);
+  w.append("case file ").append(path_).append(" line ").append(line).append(": key '").append(key).append("'");
+  return w;
 }
 
 std::string KeyLocator::comment(const std::string& key) const {
@@ -88,6 +110,7 @@ struct CompiledExpression {
   const double* symbol = nullptr;
   std::unique_ptr<mu::Parser> parser;
   std::vector<std::string> uses;
+  std::vector<double*> slots;  // of `uses`, in the same order
   double eval() const { return parser ? parser->Eval() : symbol ? *symbol : constant; }
 };
 
@@ -139,6 +162,7 @@ std::shared_ptr<CompiledExpression> compile(SymbolTable& table, const std::strin
     declared(t);
     c->symbol = &table.slot(t);
     c->uses = {t};
+    c->slots = {&table.slot(t)};
     return c;
   }
   // Copied from one parser built once: muParser's constructor registers its functions and
@@ -171,7 +195,7 @@ std::shared_ptr<CompiledExpression> compile(SymbolTable& table, const std::strin
     if (!bind.unknown.empty()) declared(bind.unknown);
     fail("is not an expression: " + e.GetMsg());
   }
-  for (const auto& kv : c->parser->GetVar()) c->uses.push_back(kv.first);
+  for (const auto& kv : c->parser->GetVar()) c->uses.push_back(kv.first), c->slots.push_back(kv.second);
   return c;
 }
 }  // namespace
@@ -186,6 +210,8 @@ Expression::Expression(SymbolTable& table, const std::string& text, const std::s
 }
 
 Expression::~Expression() = default;
+
+const std::vector<double*>& Expression::slots() const { return impl_->slots; }
 
 double Expression::value() const {
   double v = 0.0;
@@ -248,28 +274,34 @@ void ParameterTable::evaluate(const core::ParameterSet& values, SymbolTable& tab
 }
 
 std::vector<double> combination(const Expression& e, SymbolTable& table, const std::vector<std::string>& dofs,
-                                std::vector<std::string> inputs, std::vector<double>* input_part) {
+                                const std::vector<std::string>& inputs, std::vector<double>* input_part) {
   auto fail = [&](const std::string& why) { throw Error(e.where() + " = '" + io::shown(e.text()) + "' " + why); };
-  if (!input_part) inputs = {};
-  std::vector<std::string> all = dofs;
-  all.insert(all.end(), inputs.begin(), inputs.end());
+  // Symbols that may enter: the DOFs, then (when asked for) the inputs; j indexes both in turn.
+  const std::size_t nd = dofs.size(), total = nd + (input_part ? inputs.size() : 0);
+  auto name = [&](std::size_t j) -> const std::string& { return j < nd ? dofs[j] : inputs[j - nd]; };
+  auto index = [&](const std::string& u) {
+    for (std::size_t j = 0; j < total; ++j)
+      if (name(j) == u) return j;
+    return total;
+  };
   // Only the DOFs and inputs the text reads can have a nonzero coefficient: evaluate those alone,
-  // through their slots looked up once (assembly runs this for every connection, five times).
-  std::vector<std::size_t> used;
-  for (const auto& u : e.uses()) {
-    const auto it = std::find(all.begin(), all.end(), u);
-    if (it == all.end()) {
+  // through the slots the compiled text holds (assembly runs this for every connection, five
+  // times). Scratch kept per thread: a few hundred calls per model.
+  thread_local std::vector<std::size_t> used;
+  thread_local std::vector<double*> slot;
+  used.clear(), slot.clear();
+  for (std::size_t i = 0; i < e.uses().size(); ++i) {
+    const std::string& u = e.uses()[i];
+    const std::size_t j = index(u);
+    if (j == total) {
       if (table.kind(u) != "parameter") fail("uses the " + table.kind(u) + " '" + u + "', which cannot enter here");
       continue;
     }
-    const auto j = static_cast<std::size_t>(it - all.begin());
-    if (std::find(used.begin(), used.end(), j) == used.end()) used.push_back(j);
+    used.push_back(j), slot.push_back(e.slots()[i]);  // uses() names each symbol once
   }
-  std::vector<double*> slot;
-  for (std::size_t j : used) slot.push_back(&table.slot(all[j]));
   for (double* v : slot) *v = 0.0;
   if (std::abs(e.value()) > 0.0) fail("has a constant term (" + fmt(e.value()) + "): it must be a linear combination of DOFs");
-  std::vector<double> coef(all.size(), 0.0);
+  std::vector<double> coef(total, 0.0);
   double scale = 0.0;
   for (std::size_t i = 0; i < used.size(); ++i) {
     *slot[i] = 1.0;

@@ -69,7 +69,7 @@ class Section {
   std::optional<std::string> take(const std::string& key) {
     auto it = left_.find(key);
     if (it == left_.end()) return std::nullopt;
-    std::string v = it->second;
+    std::string v = std::move(it->second);
     left_.erase(it);
     return v;
   }

@@ -2,6 +2,7 @@
 // Checked text handling shared by every reader: numbers that must be the whole text, and values
 // shown in messages safely (control bytes escaped, long values cut).
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace dfcont::io {
@@ -15,6 +16,8 @@ std::string shown(const std::string& s);
 std::size_t control_byte(const std::string& s);
 // `s` without leading and trailing spaces, tabs and carriage returns.
 std::string trim(const std::string& s);
+// Same as a view into s (no copy).
+std::string_view trim_view(std::string_view s);
 // A name for a DOF, input or parameter: a letter, then letters, digits and '_' (it can head a CSV
 // column, be a JSON key and a muParser variable).
 bool is_name(const std::string& s);

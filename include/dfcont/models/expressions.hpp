@@ -41,6 +41,7 @@ class Expression {
   Expression& operator=(const Expression&) = delete;
   double value() const;                            // error (naming where) when not finite
   const std::vector<std::string>& uses() const { return uses_; }  // symbols it reads
+  const std::vector<double*>& slots() const;  // their value slots in the table, as in uses()
   const std::string& text() const { return text_; }
   const std::string& where() const { return where_; }
 
@@ -89,6 +90,6 @@ class ParameterTable {
 // in `names` order, from the compiled expression evaluated at unit vectors. A constant term,
 // a non-linear term or a symbol of another kind is an error naming where.
 std::vector<double> combination(const Expression& e, SymbolTable& table, const std::vector<std::string>& dofs,
-                                std::vector<std::string> inputs, std::vector<double>* input_part);
+                                const std::vector<std::string>& inputs, std::vector<double>* input_part);
 
 }  // namespace dfcont::models
