@@ -70,8 +70,8 @@ TEST(VehicleModel, DerivedParametersFollowTheirBase) {
 }
 
 TEST(VehicleModel, DecimalLiteralsReadAsCxxDoes) {
-  // dfcont reads decimal literals itself, ahead of muParser's reader: each form against the
-  // compiler's own reading of the same literal; a malformed exponent stays an error.
+  // Expressions read decimal literals in every form: each against the compiler's own reading of
+  // the same literal; a malformed exponent or a second decimal point is an error.
   models::SymbolTable t;
   t.declare("x", "parameter", "test");
   t.slot("x") = 2.0;

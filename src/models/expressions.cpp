@@ -5,10 +5,10 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <set>
+#include <sstream>
 #include <string_view>
 
 #include "dfcont/error.hpp"
@@ -25,14 +25,9 @@ KeyLocator::KeyLocator(const std::string& path) : path_(path) {
   // One read and views into it: a vehicle case has hundreds of lines, and copies of each line
   // and its parts were a twentieth of the whole load.
   std::ifstream in(path, std::ios::binary);
-  std::string text;
-  if (in) {
-    in.seekg(0, std::ios::end);
-    text.resize(static_cast<std::size_t>(std::max<std::streamoff>(in.tellg(), 0)));
-    in.seekg(0, std::ios::beg);
-    in.read(text.data(), static_cast<std::streamsize>(text.size()));
-    text.resize(static_cast<std::size_t>(in.gcount()));
-  }
+  std::ostringstream read;
+  if (in) read << in.rdbuf();
+  const std::string text = read.str();
   std::string section;
   std::size_t at = 0;
   for (int no = 1; at < text.size(); ++no) {
@@ -116,33 +111,6 @@ struct CompiledExpression {
 
 namespace {
 
-// A decimal literal ([digits][.digits][e[+-]digits]), read by strtod: muParser's own reader
-// builds an istringstream per number, a third of the parse. Anything else (a sign, a malformed
-// exponent) is left to that reader, so what is accepted and how it reads do not change.
-int read_number(const char* s, int* pos, double* val) {
-  const char* p = s;
-  auto digits = [&] {
-    const char* b = p;
-    while (std::isdigit(static_cast<unsigned char>(*p))) ++p;
-    return p - b;
-  };
-  long mantissa = digits();
-  if (*p == '.') {
-    ++p;
-    mantissa += digits();
-  }
-  if (mantissa == 0) return 0;
-  if (*p == 'e' || *p == 'E') {
-    ++p;
-    if (*p == '+' || *p == '-') ++p;
-    if (digits() == 0) return 0;
-  }
-  const std::string text(s, p);
-  *val = std::strtod(text.c_str(), nullptr);
-  *pos += static_cast<int>(p - s);
-  return 1;
-}
-
 std::shared_ptr<CompiledExpression> compile(SymbolTable& table, const std::string& text,
                                             const std::function<void(const std::string&)>& fail) {
   auto c = std::make_shared<CompiledExpression>();
@@ -167,11 +135,7 @@ std::shared_ptr<CompiledExpression> compile(SymbolTable& table, const std::strin
   }
   // Copied from one parser built once: muParser's constructor registers its functions and
   // operators one by one, which costs as much as parsing the expression (20 vs 9 us measured).
-  static const mu::Parser prototype = [] {
-    mu::Parser p;
-    p.AddValIdent(read_number);
-    return p;
-  }();
+  static const mu::Parser prototype;
   c->parser = std::make_unique<mu::Parser>(prototype);
   // Names are bound as the parser meets them (one parse); an unknown one stops it.
   struct Binding {
