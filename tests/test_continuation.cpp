@@ -1,4 +1,5 @@
 // The generic continuation core on problems with closed-form answers.
+#include <algorithm>
 #include <cmath>
 
 #include "dfcont/core/continuation.hpp"
@@ -172,10 +173,10 @@ TEST(Continuation, FailureIsReportedNotHidden) {
   EXPECT_NE(b.stop_reason.find("did not converge"), std::string::npos) << b.stop_reason;
 }
 
-TEST(Continuation, StabilityChangesAreLocatedLikeFolds) {
-  // Closed form: the made-up eigenvalue x changes sign at x = 0, i.e. at (0, +-r) on the circle.
+namespace {
+// The circle of radius 2 once round from (2, 0), with a stability interface and its monitor.
+Branch circle_with(const Stability& st) {
   Circle c;
-  SignOfX st;
   Options o;
   o.stability = &st;
   o.monitors = {stability_monitor()};
@@ -183,7 +184,14 @@ TEST(Continuation, StabilityChangesAreLocatedLikeFolds) {
   VectorXd x0(2), dir(2);
   x0 << 2.0, 0.0;
   dir << 0.0, 1.0;
-  const Branch b = trace(c, x0, dir, o, 0);
+  return trace(c, x0, dir, o, 0);
+}
+}  // namespace
+
+TEST(Continuation, StabilityChangesAreLocatedLikeFolds) {
+  // Closed form: the made-up eigenvalue x changes sign at x = 0, i.e. at (0, +-r) on the circle.
+  SignOfX st;
+  const Branch b = circle_with(st);
   int changes = 0;
   for (const auto& s : b.specials) {
     ASSERT_EQ(s.kind, SpecialKind::stability_change);
@@ -439,4 +447,147 @@ TEST(Continuation, ADivergingCorrectorStopsAtTheStepBound) {
   // x: 2, -3.54, 13.95, -279: the third step is beyond 10; each iterate is a residual and a
   // difference Jacobian (3 residuals).
   EXPECT_LE(a.residuals, 3 * 3 + 1);
+}
+
+// Options::newton_stall: Newton on x^3 - 2x + 2 = 0 from x = 0 cycles 0, 1, 0, 1, ... (the
+// textbook example; residuals 2, 1, 2, 1). With a stall limit of 3 it gives up once its residual
+// has stayed above its best (1) for 3 iterates, saying so; without, it runs all max_newton.
+TEST(Continuation, ANewtonThatCyclesStopsWhenItStalls) {
+  struct Cubic : Problem {
+    mutable int residuals = 0;
+    int dim() const override { return 2; }
+    void residual(const VectorXd& x, VectorXd& F) const override {
+      ++residuals;
+      F.resize(1);
+      F(0) = x(0) * x(0) * x(0) - 2.0 * x(0) + 2.0 + x(1);
+    }
+    bool jacobian(const VectorXd& x, MatrixXd& J) const override {
+      J.resize(1, 2);
+      J << 3.0 * x(0) * x(0) - 2.0, 1.0;
+      return true;
+    }
+  };
+  int used[2] = {0, 0};
+  for (const int stall : {0, 3}) {
+    Cubic f;
+    Options o = Options::steps(0.05, 0.2, 1e-12, 10);
+    o.newton_stall = stall;
+    const Correction c = correct(f, VectorXd::Zero(2), 1, o);
+    EXPECT_FALSE(c.ok);
+    EXPECT_EQ(c.why.find("stalled") != std::string::npos, stall > 0) << c.why;
+    used[stall > 0] = f.residuals;
+  }
+  EXPECT_EQ(used[0], 13);  // max_newton = 12 steps: 13 residuals
+  EXPECT_EQ(used[1], 5);   // residuals 2, 1 (best), 2, 1, 2: three iterates without a new best
+}
+
+// Options::turn_steps on a branch with a kink like a DF gain's at a contact: x = c max(0, p)^1.5
+// (c = 100), whose curvature is infinite at p = 0, so the steps must shrink there and grow back.
+// Sized by the tangent's turn they reach p = 0.01 in fewer residual evaluations, every point on
+// the curve (closed form) and no step turning more than max_turn.
+TEST(Continuation, StepsSizedByTheTurnPassAKinkInFewerResiduals) {
+  struct Kink : Problem {
+    int dim() const override { return 2; }
+    void residual(const VectorXd& x, VectorXd& F) const override {
+      F.resize(1);
+      F(0) = x(0) - 100.0 * std::pow(std::max(0.0, x(1)), 1.5);
+    }
+    bool jacobian(const VectorXd& x, MatrixXd& J) const override {
+      J.resize(1, 2);
+      J << 1.0, -150.0 * std::sqrt(std::max(0.0, x(1)));
+      return true;
+    }
+  };
+  int evals[2] = {0, 0};
+  for (const bool turn : {false, true}) {
+    Kink k;
+    Options o = Options::steps(0.05, 0.2, 1e-12, 400);
+    o.turn_steps = turn;
+    o.newton_stall = turn ? 3 : 0;
+    o.monitors = {bound_monitor(1, -1.0, 0.01, "p")};
+    VectorXd x0(2), dir(2);
+    x0 << 0.0, -0.5;
+    dir << 0.0, 1.0;
+    const Branch b = trace(k, x0, dir, o, 1);
+    EXPECT_NE(b.stop_reason.find("reached p = 0.01"), std::string::npos) << b.stop_reason;
+    for (std::size_t i = 0; i < b.points.size(); ++i) {
+      const VectorXd& x = b.points[i].x;
+      EXPECT_NEAR(x(0), 100.0 * std::pow(std::max(0.0, x(1)), 1.5), 1e-12);
+      if (i > 0) EXPECT_LE(std::acos(std::clamp(b.points[i].tangent.dot(b.points[i - 1].tangent), -1.0, 1.0)), o.max_turn + 1e-12);
+    }
+    evals[turn] = b.residual_evals;
+  }
+  EXPECT_LT(evals[1], evals[0]) << "turn " << evals[1] << ", fixed " << evals[0];
+}
+
+// A fold at once past a flat stretch: p = g(x) with g = 1 for x <= 0 (a vertical line in x: the
+// tangent's p component is zero, its sign noise) and 1 - c x + c x^2 beyond, which turns at
+// x = 1/2 (p = 1 - c/4). A step from the line to x = 0.8 leaves it going down in p and ends
+// going up: the fold lies inside it, though one end is flat. With c x alone (no turn) the
+// corner where the branch leaves the line is no fold.
+TEST(Continuation, AFoldRightAfterAFlatStretchIsFoundAndACornerIsNot) {
+  struct Bend : Problem {
+    double c = 0.3, q = 1.0;  // q = 0: no quadratic term, no fold
+    int dim() const override { return 2; }
+    void residual(const VectorXd& x, VectorXd& F) const override {
+      F.resize(1);
+      const double u = std::max(0.0, x(0));
+      F(0) = x(1) - (1.0 - c * u + q * c * u * u);
+    }
+    bool jacobian(const VectorXd& x, MatrixXd& J) const override {
+      const double u = std::max(0.0, x(0));
+      J.resize(1, 2);
+      J << (x(0) > 0.0 ? c - 2.0 * q * c * u : 0.0), 1.0;
+      return true;
+    }
+  };
+  for (const double q : {1.0, 0.0}) {
+    Bend g;
+    g.q = q;
+    Options o = Options::steps(1.0, 1.0, 1e-12, 20);
+    o.monitors = {fold_monitor(1, "p"), bound_monitor(0, -1.0, 1.2, "x")};
+    VectorXd x0(2), dir(2);
+    x0 << -0.2, 1.0;
+    dir << 1.0, 0.0;
+    const Branch b = trace(g, x0, dir, o, 0);
+    EXPECT_NE(b.stop_reason.find("reached x"), std::string::npos) << b.stop_reason;
+    std::vector<VectorXd> folds;
+    for (const auto& s : b.specials)
+      if (s.kind == SpecialKind::fold) folds.push_back(s.point.x);
+    if (q == 0.0) {
+      EXPECT_TRUE(folds.empty()) << "the corner where the branch leaves the line";
+      continue;
+    }
+    ASSERT_EQ(folds.size(), 1u);
+    EXPECT_NEAR(folds[0](0), 0.5, 1e-8);
+    EXPECT_NEAR(folds[0](1), 1.0 - 0.3 / 4.0, 1e-12);
+  }
+}
+
+// Spectrum::resolution: margins at round-off size (here the eigenvalue 1e-14 x on the circle,
+// with a resolution of 1e-12) change sign where x does, but no iterate can locate that more
+// finely than any point of the step: each change is then taken at the first iterate. Without a
+// resolution the secant runs on to 1e-5 of the margins, several iterates.
+TEST(Continuation, AStabilityChangeBetweenRoundOffMarginsTakesOneIterate) {
+  struct Tiny : Stability {
+    double resolution = 0.0;
+    mutable int calls = 0;
+    std::string name() const override { return "tiny"; }
+    Spectrum operator()(const VectorXd& x) const override {
+      ++calls;
+      Spectrum s = eigenvalue_spectrum({cplx(1e-14 * x(0), 0.0)});
+      s.resolution = resolution;
+      return s;
+    }
+  };
+  int located[2] = {0, 0};
+  for (const double res : {0.0, 1e-12}) {
+    Tiny st;
+    st.resolution = res;
+    const Branch b = circle_with(st);
+    EXPECT_EQ(b.specials.size(), 2u);  // x = 0 at (0, +-2), found either way
+    located[res > 0.0] = st.calls - static_cast<int>(b.points.size());
+  }
+  EXPECT_EQ(located[1], 2 * 2) << "one iterate and the located point itself, per change";
+  EXPECT_GT(located[0], located[1]);
 }

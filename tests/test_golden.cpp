@@ -56,13 +56,8 @@ std::string path(const std::string& c) { return std::string(DFCONT_SOURCE_DIR) +
 
 class HuntingGolden : public ::testing::TestWithParam<const char*> {};
 
-TEST_P(HuntingGolden, FoldsCriticalSpeedsAndEveryPoint) {
-  const std::string c = GetParam();
-  ASSERT_FALSE(rows(c, "hunting.point").empty()) << "no reference for " << c;
-  auto hc = analysis::load_hunting_case(path(c));
-  hc.options.quiet = true;
-  const core::BranchRecord r = analysis::trace_hunting(hc.model, hc.options);
-  const std::string p = hc.model.parameter();
+// Critical speeds and folds of a locus against the reference.
+void expect_folds(const std::string& c, const core::BranchRecord& r, const std::string& p) {
   const double lin = rows(c, "hunting.linear_critical")[0][0];  // 0: none found (Rayleigh is unstable at every zeta > 0)
   if (lin == 0.0) EXPECT_FALSE(r.result("linear_critical_speed")->value.has_value());
   else EXPECT_TRUE(test::near_rel(r.number("linear_critical_speed"), lin, kRel));
@@ -71,10 +66,24 @@ TEST_P(HuntingGolden, FoldsCriticalSpeedsAndEveryPoint) {
   const auto& gf = rows(c, "hunting.fold");
   ASSERT_EQ(folds.size(), gf.size());
   for (std::size_t i = 0; i < gf.size(); ++i) {
-    EXPECT_TRUE(test::near_rel(folds[i]->values[r.column(p)], gf[i][0], kRel));
-    EXPECT_TRUE(test::near_rel(folds[i]->values[r.column("amplitude")], gf[i][1], kRel));
-    EXPECT_TRUE(test::near_rel(folds[i]->values[r.column("omega")], gf[i][2], kRel));
+    EXPECT_TRUE(test::near_rel(folds[i]->values[r.column(p)], gf[i][0], kRel)) << c << " fold " << i;
+    EXPECT_TRUE(test::near_rel(folds[i]->values[r.column("amplitude")], gf[i][1], kRel)) << c << " fold " << i;
+    EXPECT_TRUE(test::near_rel(folds[i]->values[r.column("omega")], gf[i][2], kRel)) << c << " fold " << i;
   }
+}
+
+// The default steps (sized by the tangent's turn) reach the same folds and critical speeds by
+// other points; the fixed steps, which the reference was traced with, reach every point.
+TEST_P(HuntingGolden, FoldsCriticalSpeedsAndEveryPoint) {
+  const std::string c = GetParam();
+  ASSERT_FALSE(rows(c, "hunting.point").empty()) << "no reference for " << c;
+  auto hc = analysis::load_hunting_case(path(c));
+  hc.options.quiet = true;
+  const std::string p = hc.model.parameter();
+  expect_folds(c, analysis::trace_hunting(hc.model, hc.options), p);
+  hc.options.turn_steps = false;
+  const core::BranchRecord r = analysis::trace_hunting(hc.model, hc.options);
+  expect_folds(c, r, p);
   const auto pts = r.points();
   const auto& gp = rows(c, "hunting.point");
   ASSERT_EQ(pts.size(), gp.size());

@@ -124,16 +124,19 @@ TEST(Hunting, WheelsetLocusFoldsAndStabilityChangeTogether) {
       amax = std::max(amax, p.A);
     }
     EXPECT_GE(amax, 0.999 * L.options.A_max) << name;  // traced to A_max (4x the flange clearance)
-    // Stability flips exactly where a fold in speed lies: every flip between consecutive points
-    // brackets a located fold, and every fold is bracketed by a flip.
+    // Stability flips where a fold in speed lies: every flip between consecutive points brackets
+    // a located fold, within the Table 4-1 band (the rule perturbs the amplitude by +-xi, so a
+    // point can fall between the fold and the verdict's turn), and every fold is bracketed by a flip.
     int flips = 0;
     for (std::size_t i = 1; i < pts.size(); ++i) {
       const auto &a = pts[i - 1], &b = pts[i];
       if (a.branch != b.branch || a.stable == b.stable) continue;
       ++flips;
       bool bracketed = false;
-      for (const auto& f : folds)
-        bracketed = bracketed || (f.A >= std::min(a.A, b.A) - 1e-12 && f.A <= std::max(a.A, b.A) + 1e-12);
+      for (const auto& f : folds) {
+        const double band = 2.0 * L.options.xi * f.A;
+        bracketed = bracketed || (f.A >= std::min(a.A, b.A) - band && f.A <= std::max(a.A, b.A) + band);
+      }
       EXPECT_TRUE(bracketed) << name << ": stability flips between V = " << a.x << " and " << b.x << " without a fold";
     }
     EXPECT_EQ(flips, static_cast<int>(folds.size())) << name;

@@ -30,6 +30,7 @@ HuntingOptions HuntingOptions::read(io::CaseConfig& cfg, const std::string& s, c
   o.ref_dof = read_dof(cfg, s + ".ref_dof", m.dofs(), o.ref_dof);
   o.steps = read_steps(cfg, s, o.steps);
   o.xi = cfg.num(s + ".xi", o.xi);
+  o.turn_steps = cfg.choice(s + ".step_control", {"turn", "fixed"}, "turn") == "turn";
   o.harmonics = read_harmonics(cfg, s);
   auto need = [&](bool ok, const std::string& key, double v, const char* what) { cfg.require(ok, s + "." + key, v, what); };
   need(o.p_min > 0, "p_min", o.p_min, "must be > 0");
@@ -85,6 +86,10 @@ void set_nonlinear_critical(core::BranchRecord& r, const model::Model& m, const 
 core::Options core_options(const HuntingOptions& o, int ip, int iA, const core::Stability& st, const std::string& par) {
   core::Options co = o.steps;
   co.stability = &st;
+  // The DF gains of contacts have kinks where the amplitude reaches a clearance: Newton cycles
+  // there, and the steps shrink to pass them and then grow back. (Harmonic balance keeps the
+  // fixed factors: its branches were not measured with these.)
+  if (o.turn_steps && !o.harmonics) co.newton_stall = 3, co.turn_steps = true;
   co.monitors = {core::fold_monitor(ip, par), core::stability_monitor(), core::bound_monitor(ip, o.p_min, o.p_max, par),
                  core::bound_monitor(iA, o.A_min, o.A_max, "amplitude")};
   return co;

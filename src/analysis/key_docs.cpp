@@ -38,6 +38,7 @@ const std::map<std::string, Doc>& docs() {
       {"hunting.p_start", {"{p}", "> 0: start at this parameter value instead (A_start[0] is the guess)"}},
       {"hunting.ref_dof", {"-", "DOF (name or index) whose amplitude parameterises the locus"}},
       {"hunting.xi", {"-", "relative amplitude perturbation of the Table 4-1 stability test"}},
+      {"hunting.step_control", {"-", "turn: DF steps sized by the tangent's turn, Newton stops when it stalls; fixed: halve and grow 1.5x (earlier releases' points)"}},
       {"forced.sweep", {"-", "frequency | amplitude: what the branch sweeps"}},
       {"forced.w_min", {"rad/s", "lowest forcing frequency"}},
       {"forced.w_max", {"rad/s", "highest forcing frequency"}},

@@ -98,6 +98,8 @@ Correction newton(const Scaled& sp, VectorXd y, const VectorXd& a, const VectorX
   const bool broyden = quasi && quasi->rows() == m - 1 && quasi->cols() == m;
   MatrixXd Jq = broyden ? *quasi : MatrixXd();
   VectorXd f, f_prev, dy, rhs(m);
+  double best = std::numeric_limits<double>::infinity();
+  int since_best = 0;
   for (int it = 0; it <= o.max_newton; ++it) {
     try {
       sp.F(y, f);
@@ -113,6 +115,12 @@ Correction newton(const Scaled& sp, VectorXd y, const VectorXd& a, const VectorX
       c.ok = true;
       c.x = y;
       c.residual = res;
+      return c;
+    }
+    if (res < best) best = res, since_best = 0;
+    else if (o.newton_stall > 0 && ++since_best >= o.newton_stall) {
+      c.why = "the corrector stalled (residual " + fmt(res) + ", not below its best " + fmt(best) + " for " +
+              std::to_string(since_best) + " iterates)";
       return c;
     }
     // One bordered matrix and LU per thread: Newton runs at every step and every location
@@ -218,7 +226,10 @@ class Tracer {
     VectorXd a = VectorXd::Zero(m);
     a(fixed) = 1.0;
     const VectorXd y0 = sp_.y(x0);
-    Correction c = newton(sp_, y0, a, y0, o_);
+    // A start guess may lie far off: Newton is given every iterate there, stalls or not.
+    Options start = o_;
+    start.newton_stall = 0;
+    Correction c = newton(sp_, y0, a, y0, start);
     if (!c.ok) {
       b.stop_reason = "the start point did not converge (residual above " + fmt(o_.tol) + ")" +
                       (c.why.empty() ? "" : ": " + c.why);
@@ -409,7 +420,7 @@ class Tracer {
       const double ga = mon->test(a, a, e), gb = mon->test(e, a, e);
       // The step's ends, for a fold that may be a corner (only then are they looked at).
       const bool corner = mon->turning() >= 0 && o_.turning_tol > 0.0;
-      const auto f = locate(y, t, h, ga, gb, g, mon->tolerance(ga, gb), mon->bracket(), found,
+      const auto f = locate(y, t, h, ga, gb, g, mon->tolerance(a, e, ga, gb), mon->bracket(), found,
                             corner ? End{y, t} : End{}, corner ? End{sp_.y(xn), tn} : End{}, mon->turning());
       if (f) {
         found = f->s;
@@ -428,6 +439,7 @@ class Tracer {
   }
 
   std::string loop(Branch& b, double h) {
+    bool retried = false;  // the step was rejected since the last point
     while (true) {
       if (static_cast<int>(b.points.size()) >= o_.max_points)
         return "point budget reached (" + std::to_string(o_.max_points) + " points)";
@@ -443,8 +455,12 @@ class Tracer {
       } catch (const Error& e) {
         return std::string("stopped at a converged point whose tangent or stability failed: ") + e.what();
       }
-      if (!c.ok || jumped || std::acos(std::clamp(tn.dot(t), -1.0, 1.0)) > o_.max_turn) {
-        h *= 0.5;
+      const double turn = c.ok ? std::acos(std::clamp(tn.dot(t), -1.0, 1.0)) : 0.0;
+      if (!c.ok || jumped || turn > o_.max_turn) {
+        // A turn grows like the step or, next to a kink, like its square root: shrink by the square of the excess.
+        const double excess = o_.max_turn / turn;
+        h *= o_.turn_steps && c.ok && !jumped ? std::clamp(0.8 * excess * excess, 0.25, 0.5) : 0.5;
+        retried = true;
         if (h < o_.hmin)
           return c.ok ? "tangent turns too fast even at the minimum step (possible branch point or cusp)"
                       : "corrector failed to converge at the minimum step " + fmt(o_.hmin) + " (residual tolerance " +
@@ -476,9 +492,19 @@ class Tracer {
       far_ = std::max(far_, (c.x - ys_.front()).norm());
       // Quasi-Newton converges superlinearly, not quadratically: two more iterates for the same step.
       const int slack = o_.reuse_jacobian ? 2 : 0;
-      if (c.iterations <= 3 + slack) h = std::min(1.5 * h, o_.hmax);
+      // With turn_steps, not right after a rejection: on the near side of a kink the step that
+      // reached it would be tried again, and rejected again.
+      const bool hold = o_.turn_steps && retried;
+      retried = false;
+      if (c.iterations <= 3 + slack && !hold) h = std::min(growth(turn) * h, o_.hmax);
       else if (c.iterations >= 7 + slack) h *= 0.7;
     }
+  }
+
+  // Step growth after a point whose corrector converged fast, given its tangent's turn.
+  double growth(double turn) const {
+    if (!o_.turn_steps) return 1.5;
+    return turn > 0.0 ? std::clamp(0.5 * o_.max_turn / turn, 1.5, 3.0) : 3.0;
   }
 
   // Switches to the problem's new scales: stored points and tangents move to the new coordinates.
@@ -588,6 +614,7 @@ void Options::check() const {
   if (!(tol > 0.0)) bad("tol", tol, "must be > 0");
   if (max_points < 2 || max_points > kMaxPoints) bad("max_points", max_points, "must be in [2, " + std::to_string(kMaxPoints) + "]");
   if (max_newton < 1) bad("max_newton", max_newton, "must be >= 1");
+  if (newton_stall < 0) bad("newton_stall", newton_stall, "must be >= 0");
   if (!(max_correction > 0.0)) bad("max_correction", max_correction, "must be > 0");
   if (!(turning_tol >= 0.0)) bad("turning_tol", turning_tol, "must be >= 0");
 }

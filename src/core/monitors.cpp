@@ -31,14 +31,27 @@ class Fold : public Monitor {
   Fold(int i, std::string n) : i_(i), name_(std::move(n)) {}
   SpecialKind kind() const override { return SpecialKind::fold; }
   std::string name() const override { return "fold in " + name_; }
-  double test(const Sample& s, const Sample&, const Sample&) const override { return s.tangent(i_); }
   // A branch running straight across the unknown (a linear system's vertical line of limit
   // cycles) has that tangent component at rounding level: its sign is noise, so neither a flip
-  // along the line nor the corner where the branch leaves it is a fold.
-  bool crossed(const Sample& a, const Sample& b) const override {
-    return Monitor::crossed(a, b) && std::min(std::abs(a.tangent(i_)), std::abs(b.tangent(i_))) > kFlat;
+  // along the line nor the corner where the branch leaves it is a fold. But a step from (or to)
+  // such a stretch whose other end's tangent clearly points back against the step turned within
+  // it (an exact branch leaving the neutral family and folding at once): there the flat samples
+  // count as lying before the turn. "Clearly": kTurned, so that the step's secant is far above
+  // the stretch's noise.
+  double test(const Sample& s, const Sample& a, const Sample& b) const override {
+    const double t = s.tangent(i_), ta = a.tangent(i_), tb = b.tangent(i_);
+    if (!flat(t) || flat(ta) == flat(tb)) return t;
+    return -std::copysign(kFlat, flat(ta) ? tb : ta);
   }
-  static constexpr double kFlat = 1e-9;  // of the unit tangent
+  bool crossed(const Sample& a, const Sample& b) const override {
+    const double ta = a.tangent(i_), tb = b.tangent(i_);
+    if (flat(ta) && flat(tb)) return false;
+    if (!flat(ta) && !flat(tb)) return (ta < 0.0) != (tb < 0.0);
+    const double t = flat(ta) ? tb : ta;
+    return std::abs(t) > kTurned && t * (b.x(i_) - a.x(i_)) < 0.0;
+  }
+  static constexpr double kFlat = 1e-9, kTurned = 1e-6;  // of the unit tangent
+  static bool flat(double t) { return std::abs(t) <= kFlat; }
   int turning() const override { return i_; }
 
  private:
@@ -61,7 +74,9 @@ class Bound : public Monitor {
   std::string stop_reason(const Sample& b) const override { return "reached " + name_ + " = " + fmt(edge(b)); }
   double edge(const Sample& b) const { return b.x(i_) < lo_ ? lo_ : hi_; }
   // To 1e-9 of the step's span: 1e-12 absolute is below the corrector's own accuracy.
-  double tolerance(double ga, double gb) const override { return std::max(1e-12, 1e-9 * std::max(std::fabs(ga), std::fabs(gb))); }
+  double tolerance(const Sample&, const Sample&, double ga, double gb) const override {
+    return std::max(1e-12, 1e-9 * std::max(std::fabs(ga), std::fabs(gb)));
+  }
 
  private:
   int i_;
@@ -78,8 +93,8 @@ class Event : public Monitor {
   double test(const Sample& s, const Sample&, const Sample&) const override { return g_(s.x); }
   bool stops() const override { return stop_; }
   std::string stop_reason(const Sample&) const override { return "event " + name_; }
-  double tolerance(double ga, double gb) const override {
-    return relative_ > 0.0 ? relative_ * std::max(std::fabs(ga), std::fabs(gb)) : Monitor::tolerance(ga, gb);
+  double tolerance(const Sample& a, const Sample& b, double ga, double gb) const override {
+    return relative_ > 0.0 ? relative_ * std::max(std::fabs(ga), std::fabs(gb)) : Monitor::tolerance(a, b, ga, gb);
   }
   double bracket() const override { return relative_ > 0.0 ? relative_ : Monitor::bracket(); }
 
@@ -96,8 +111,12 @@ class StabilityChange : public Monitor {
   std::string name() const override { return "stability change"; }
   bool needs_spectrum() const override { return true; }
   // Located relative to the margins at the step's ends, to 1e-5 of the step: a verdict is only
-  // as sharp as its method (Table 4-1 perturbs the amplitude by xi = 1e-4).
-  double tolerance(double ga, double gb) const override { return 1e-5 * std::max(std::fabs(ga), std::fabs(gb)); }
+  // as sharp as its method (Table 4-1 perturbs the amplitude by xi = 1e-4). Margins below the
+  // spectra's resolution are round-off: any point of the step is as good (one iterate).
+  double tolerance(const Sample& a, const Sample& b, double ga, double gb) const override {
+    const double floor = std::max(a.spectrum ? a.spectrum->resolution : 0.0, b.spectrum ? b.spectrum->resolution : 0.0);
+    return std::max(1e-5 * std::max(std::fabs(ga), std::fabs(gb)), floor);
+  }
   double bracket() const override { return 1e-5; }
   bool crossed(const Sample& a, const Sample& b) const override {
     return a.spectrum && b.spectrum && a.spectrum->known() && b.spectrum->known() &&

@@ -394,6 +394,10 @@ core::Spectrum Table41::operator()(const VectorXd& x) const {
   for (const cplx& e : s.others) margins.push_back(e.real());
   core::Spectrum sp = core::make_spectrum(core::Spectrum::Kind::eigenvalues, s.eigenvalues, std::move(margins));
   sp.diagnostics = {{"re_lambda_plus", s.re_plus}, {"re_lambda_minus", s.re_minus}};
+  // Eigenvalues are as accurate as eps times the spectrum's size (QR and the inverse iteration's floor).
+  double size = 0.0;
+  for (const cplx& e : s.eigenvalues) size = std::max(size, std::abs(e));
+  sp.resolution = 16.0 * std::numeric_limits<double>::epsilon() * size;
   return sp;
 }
 

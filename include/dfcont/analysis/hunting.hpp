@@ -32,6 +32,10 @@ struct HuntingOptions {
   // h0, hmin, hmax, tol (scaled residual), max_points
   core::Options steps = core::Options::steps(0.05, 0.25, 1e-12, 400);
   double xi = 1e-4;  // Table 4-1 perturbation
+  // Steps sized by the tangent's turn, and Newton given up once it stalls (core::Options
+  // turn_steps, newton_stall): a DF gain's kink at a contact costs a few iterates, not dozens.
+  // False ("fixed"): the halving and 1.5x factors, which reproduce earlier releases' points.
+  bool turn_steps = true;
   // Set: harmonic balance with a bias and H harmonics and Hill stability, started from the DF locus.
   std::optional<problems::HarmonicSetup> harmonics;
   bool quiet = false;

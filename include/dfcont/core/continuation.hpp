@@ -74,8 +74,17 @@ struct Options {
   double turning_tol = 0.0;
   // Largest Newton step (max norm, scaled unknowns) before the corrector gives up as diverged.
   double max_correction = std::numeric_limits<double>::infinity();
+  // Newton gives up once its residual has not fallen below its best for this many iterates in a
+  // row (0: never), on a step, not at the start point. Where a branch has a kink (a DF gain at a
+  // contact) Newton can cycle instead of converging; the step is then rejected after a few
+  // iterates instead of max_newton.
+  int newton_stall = 0;
   int max_points = 500;
   double max_turn = 0.35;  // largest angle between successive tangents (rad)
+  // Steps sized by the tangent's turn: after a point whose turn was well below max_turn the step
+  // grows by up to 3 (not 1.5), and a step rejected for turning too far shrinks by the excess
+  // (at most to a quarter; not always by half). Off: the fixed factors.
+  bool turn_steps = false;
   std::vector<MonitorPtr> monitors;  // run in this order at every step
   const Stability* stability = nullptr;  // evaluated at every point when set
   bool detect_loop = true;

@@ -33,9 +33,9 @@ class Monitor {
   // Whether the step from a to b passes a special point (default: the test changes sign).
   virtual bool crossed(const Sample& a, const Sample& b) const;
   virtual bool needs_spectrum() const { return false; }
-  // Location stops when |test| falls below this (given the test at the step's ends) or the
+  // Location stops when |test| falls below this (given the step's ends and their tests) or the
   // arclength bracket below `bracket` times the step.
-  virtual double tolerance(double /*ga*/, double /*gb*/) const { return 1e-12; }
+  virtual double tolerance(const Sample& /*a*/, const Sample& /*b*/, double /*ga*/, double /*gb*/) const { return 1e-12; }
   virtual double bracket() const { return 1e-12; }
   // The unknown whose turning point the special point is (a fold's), or -1: location then also
   // stops when the bracket pins that unknown's value (a corner, where the test jumps).

@@ -22,6 +22,9 @@ struct Spectrum {
   // which is continuous along the branch.
   std::vector<double> margins;
   int unstable = 0;
+  // Size of a margin that is round-off for the method (0: unknown). A change of the count
+  // between margins this small is located no finer.
+  double resolution = 0.0;
   // Method-specific numbers with names, written beside the verdict (e.g. Table 4-1's real parts).
   std::vector<std::pair<std::string, double>> diagnostics;
   bool known() const { return kind != Kind::none; }
