@@ -457,9 +457,7 @@ class Tracer {
       }
       const double turn = c.ok ? std::acos(std::clamp(tn.dot(t), -1.0, 1.0)) : 0.0;
       if (!c.ok || jumped || turn > o_.max_turn) {
-        // A turn grows like the step or, next to a kink, like its square root: shrink by the square of the excess.
-        const double excess = o_.max_turn / turn;
-        h *= o_.turn_steps && c.ok && !jumped ? std::clamp(0.8 * excess * excess, 0.25, 0.5) : 0.5;
+        h *= o_.turn_steps && c.ok && !jumped ? turn_shrink(turn) : 0.5;
         retried = true;
         if (h < o_.hmin)
           return c.ok ? "tangent turns too fast even at the minimum step (possible branch point or cusp)"
@@ -499,6 +497,13 @@ class Tracer {
       if (c.iterations <= 3 + slack && !hold) h = std::min(growth(turn) * h, o_.hmax);
       else if (c.iterations >= 7 + slack) h *= 0.7;
     }
+  }
+
+  // Step factor after a step rejected for turning `turn` > max_turn: a turn grows like the step
+  // or, next to a kink, like its square root, so by the square of the excess.
+  double turn_shrink(double turn) const {
+    const double excess = o_.max_turn / turn;
+    return std::clamp(0.8 * excess * excess, 0.25, 0.5);
   }
 
   // Step growth after a point whose corrector converged fast, given its tangent's turn.

@@ -82,8 +82,9 @@ struct Options {
   int max_points = 500;
   double max_turn = 0.35;  // largest angle between successive tangents (rad)
   // Steps sized by the tangent's turn: after a point whose turn was well below max_turn the step
-  // grows by up to 3 (not 1.5), and a step rejected for turning too far shrinks by the excess
-  // (at most to a quarter; not always by half). Off: the fixed factors.
+  // grows by up to 3 (not 1.5) and not right after a rejection, and a step rejected for turning
+  // too far shrinks by the square of the excess (to a quarter at most; at least by half). Off:
+  // the fixed factors.
   bool turn_steps = false;
   std::vector<MonitorPtr> monitors;  // run in this order at every step
   const Stability* stability = nullptr;  // evaluated at every point when set
