@@ -109,7 +109,9 @@ TEST(Continuation, QuasiNewtonCorrectorFindsTheSameFoldWithFewerJacobians) {
       if (s.kind != SpecialKind::fold) continue;
       ++folds;
       EXPECT_NEAR(s.point.x(0), 0.5, 1e-8);  // closed form above
-      EXPECT_NEAR(s.point.x(2), 0.5, 1e-12);
+      // Newton's last step squares the error; quasi-Newton's (superlinear) leaves the point as
+      // accurate as the residual tolerance, 1e-10, and the fold's parameter with it.
+      EXPECT_NEAR(s.point.x(2), 0.5, reuse ? 1e-9 : 1e-12);
     }
     EXPECT_EQ(folds, 1);
     for (const auto& pt : b.points) {
@@ -220,6 +222,28 @@ TEST(Continuation, BothWaysMergesAlongTheDirection) {
   for (std::size_t i = 1; i < b.points.size(); ++i) EXPECT_GT(b.points[i].x(1), b.points[i - 1].x(1));
   EXPECT_NE(b.stop_reason.find("y = 1"), std::string::npos) << b.stop_reason;
   EXPECT_NE(b.start_stop_reason.find("y = -1"), std::string::npos) << b.start_stop_reason;
+}
+
+// The backward half of trace_both_ways starts from the forward half's converged start, not the
+// guess again: from a guess off the parabola, its Newton takes the iterates once. With an
+// analytic Jacobian a Newton of k iterates costs k + 1 residuals, and from the converged start
+// one: the merged branch costs those of two traces from the guess less k, point for point the same.
+TEST(Continuation, BothWaysStartsItsSecondHalfFromTheConvergedStart) {
+  Parabola p;
+  Options o = Options::steps(0.05, 0.3, 1e-10, 200);
+  o.monitors = {bound_monitor(2, 0.0, 3.0, "p")};
+  VectorXd x0(3), dir = VectorXd::Zero(3);
+  x0 << -0.4, 0.3, 2.5;  // the curve has x = -0.5, y = 0.25 at p = 2.5
+  dir(0) = 1.0;
+  const Branch up = trace(p, x0, dir, o, 2), down = trace(p, x0, -dir, o, 2);
+  ASSERT_FALSE(up.points.empty() || down.points.empty()) << up.stop_reason << " / " << down.stop_reason;
+  const int k = down.points.front().newton;
+  ASSERT_GE(k, 3);
+  const Branch both = trace_both_ways(p, x0, dir, o, 2);
+  EXPECT_EQ(both.residual_evals, up.residual_evals + down.residual_evals - k);
+  ASSERT_EQ(both.points.size(), up.points.size() + down.points.size() - 1);
+  for (std::size_t i = 0; i < down.points.size(); ++i)
+    EXPECT_NEAR((both.points[down.points.size() - 1 - i].x - down.points[i].x).norm(), 0.0, 1e-12) << "point " << i;
 }
 
 TEST(Continuation, FoldProblemFollowsTheFoldInASecondParameter) {
@@ -402,6 +426,91 @@ TEST(Continuation, AFoldAtACornerIsLocatedWhereTheArmsMeet) {
   }
   EXPECT_GE(located[0], 30) << "bisection of a jump: about 40 iterates";
   EXPECT_LE(located[1], 4) << "the arms' tangent lines meet at the corner";
+}
+
+// Options::corner_steps on p = 1 + 1.5 max(0, x), whose arms meet at x = 0 turned by atan(1.5)
+// = 0.98 rad, beyond max_turn (0.35): every step across the corner turns that far, however short,
+// so halving alone ends the branch at the minimum step. Taken across it, the branch reaches its
+// bound, every point on the curve (closed form), with one step turning beyond max_turn.
+TEST(Continuation, CornerStepsCrossASharpCornerThatHalvingCannot) {
+  struct Sharp : Problem {
+    int dim() const override { return 2; }
+    void residual(const VectorXd& x, VectorXd& F) const override {
+      F.resize(1);
+      F(0) = x(1) - 1.0 - 1.5 * std::max(0.0, x(0));
+    }
+    bool jacobian(const VectorXd& x, MatrixXd& J) const override {
+      J.resize(1, 2);
+      J << (x(0) > 0.0 ? -1.5 : 0.0), 1.0;
+      return true;
+    }
+  };
+  for (const bool corners : {false, true}) {
+    Sharp c;
+    Options o = Options::steps(0.05, 0.2, 1e-12, 200);
+    o.corner_steps = corners;
+    o.monitors = {bound_monitor(0, -1.0, 1.0, "x")};
+    VectorXd x0(2), dir(2);
+    x0 << -0.5, 1.0;
+    dir << 1.0, 0.0;
+    const Branch b = trace(c, x0, dir, o, 0);
+    if (!corners) {
+      EXPECT_NE(b.stop_reason.find("turns too fast"), std::string::npos) << b.stop_reason;
+      EXPECT_NEAR(b.points.back().x(0), 0.0, 1e-5);  // stuck at the corner
+      continue;
+    }
+    EXPECT_NE(b.stop_reason.find("reached x"), std::string::npos) << b.stop_reason;
+    int sharp = 0;
+    for (std::size_t i = 0; i < b.points.size(); ++i) {
+      const VectorXd& x = b.points[i].x;
+      EXPECT_NEAR(x(1), 1.0 + 1.5 * std::max(0.0, x(0)), 1e-12);
+      if (i > 0 && std::acos(std::clamp(b.points[i].tangent.dot(b.points[i - 1].tangent), -1.0, 1.0)) > o.max_turn) ++sharp;
+    }
+    EXPECT_EQ(sharp, 1);
+  }
+}
+
+// A fold where an orbit grazes a contact: p = 1 + (-x)^1.5 for x < 0 (the arm that reaches the
+// contact: its tangent's p component vanishes like a square root) and p = 1 + x beyond (in
+// contact: straight), so p turns at the corner x = 0, p = 1. Taken across by corner steps and
+// located by the arms' tangent lines, kept once the test has jumped (near the corner the
+// flattening arm's test is small, and the secant it got instead crept along that arm), with a
+// probe past the meeting point when it falls next to one end: the fold to turning_tol in 7
+// iterates (9 before).
+TEST(Continuation, AFoldWhereOneArmFlattensIntoACornerIsLocatedToTheTurningTolerance) {
+  struct Grazing : Problem {
+    int dim() const override { return 2; }
+    void residual(const VectorXd& x, VectorXd& F) const override {
+      F.resize(1);
+      F(0) = x(1) - 1.0 - (x(0) < 0.0 ? std::pow(-x(0), 1.5) : x(0));
+    }
+    bool jacobian(const VectorXd& x, MatrixXd& J) const override {
+      J.resize(1, 2);
+      J << (x(0) < 0.0 ? 1.5 * std::sqrt(-x(0)) : -1.0), 1.0;
+      return true;
+    }
+  };
+  Grazing g;
+  Options o = Options::steps(0.05, 0.2, 1e-12, 200);
+  o.corner_steps = true;
+  o.turning_tol = 1e-9;
+  auto fold = std::make_shared<CountingFold>(1, 1);
+  o.monitors = {fold, bound_monitor(0, -1.0, 0.5, "x")};
+  VectorXd x0(2), dir(2);
+  x0 << -0.5, 1.0 + std::pow(0.5, 1.5);
+  dir << 1.0, 0.0;
+  const Branch b = trace(g, x0, dir, o, 0);
+  EXPECT_NE(b.stop_reason.find("reached x"), std::string::npos) << b.stop_reason;
+  int folds = 0;
+  for (const auto& s : b.specials)
+    if (s.kind == SpecialKind::fold) {
+      ++folds;
+      EXPECT_NEAR(s.point.x(1), 1.0, 1e-9);  // the turning value, p = 1
+      EXPECT_NEAR(s.point.x(0), 0.0, 1e-5);  // p is flat in x there: x is looser
+    }
+  EXPECT_EQ(folds, 1);
+  const int located = fold->calls - 2 * static_cast<int>(b.points.size());
+  EXPECT_LE(located, 7) << "the fold took " << located << " iterates";
 }
 
 // Options::curved_predictor: the circle's points from a predictor bent by the curvature of the

@@ -9,6 +9,8 @@
 #include <unistd.h>
 #include <numbers>
 
+#include <nlohmann/json.hpp>
+
 #include "dfcont/analysis/case.hpp"
 #include "dfcont/analysis/shooting.hpp"
 #include "dfcont/models/builtin_models.hpp"
@@ -332,6 +334,28 @@ TEST(Shooting, ANonConvergingStartStopsTheBranchWithItsReason) {
   EXPECT_TRUE(b.points.empty());
   EXPECT_NE(b.stop_reason.find("did not converge"), std::string::npos) << b.stop_reason;
   EXPECT_NE(b.stop_reason.find("period"), std::string::npos) << b.stop_reason;
+}
+
+// The hardening Duffing oscillator's exact folds (shoot on its case) against an independent
+// method, harmonic balance at H = 7 (test_harmonic_balance: 1.40359820 and 1.21644313, which
+// H = 5 gives to 1e-8). A fold located from a quasi-Newton iterate that failed once stopped at
+// the last converged one, 1.4e-6 off: every location iterate must converge.
+TEST(Shooting, TheHardeningDuffingFoldsEqualHighOrderHarmonicBalance) {
+  namespace fs = std::filesystem;
+  const fs::path out = fs::temp_directory_path() / ("dfcont_shoot_duffing_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string c = std::string(DFCONT_SOURCE_DIR) + "/cases/duffing_hardening.ini";
+  ASSERT_EQ(dfcont::test::cli("shoot " + c + " --quiet --out " + out.string()), 0);
+  std::ifstream in(out / "summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(in);
+  std::vector<double> folds;
+  for (const auto& s : summary.at("special_points"))
+    if (s.at("kind") == "fold") folds.push_back(s.at("values").at("omega").get<double>());
+  std::sort(folds.begin(), folds.end());
+  ASSERT_EQ(folds.size(), 2u);
+  EXPECT_NEAR(folds[0], 1.21644313, 1e-7);
+  EXPECT_NEAR(folds[1], 1.40359820, 1e-7);
+  fs::remove_all(out);
 }
 
 TEST(Shooting, CaseKeysSetTheToleranceAndBudgetOfTheExactOrbits) {

@@ -40,9 +40,7 @@ validate_case() {
   fi
 }
 # Cases not validated here, with the reason the report prints.
-declare -A skipped=(
-  [freight_car_light_friction]="its exact orbits (9 DOF, ten spring-slider contacts and four flanges) took over ten minutes of CPU for a single orbit near 43 ft/s, where CVODES refactors its Newton matrix at nearly every step between stick-slip events; the test VehicleModel.FrictionCarFlangeCycleIsAnOrbitOfTheExactModel checks its stable front-flange DF cycle at 81.41 ft/s against a simulation of the exact equations instead (amplitude within 0.1 %, frequency +2.6 %)"
-)
+declare -A skipped=()
 # Every analysis a case has: the first in its own directory (the case's stem), the others in
 # STEM_ANALYSIS (the freight cars' forced curve and random response beside their locus).
 stems=()

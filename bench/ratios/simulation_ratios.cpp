@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include <ctime>
+#include <string>
 
 #include "dfcont/analysis/validation.hpp"
 
@@ -26,16 +27,21 @@ int main() {
   for (int i = 0; i < 10; ++i) df = analysis::trace_hunting(c.model, *c.hunting);
   const double df_ms = ms_since(t0) / 10;
 
+  // The exact branch as the case configures it ([simulate] shoot_method), then by the other method.
   analysis::ShootOptions shoot;
   shoot.quiet = true;
+  shoot.rtol = c.sim.shoot_rtol;
+  shoot.adams = c.sim.shoot_adams;
   const std::clock_t c0 = std::clock();
   const auto exact = analysis::shoot_hunting(c.model, *c.hunting, df, shoot);
   const double shoot_ms = 1000.0 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   const double exact_critical = exact.number("exact_critical_speed");
-  shoot.adams = true;  // [simulate] shoot_method = adams
+  shoot.adams = !shoot.adams;
   const std::clock_t c1 = std::clock();
-  const auto exact_adams = analysis::shoot_hunting(c.model, *c.hunting, df, shoot);
-  const double adams_ms = 1000.0 * static_cast<double>(std::clock() - c1) / CLOCKS_PER_SEC;
+  const auto exact_other = analysis::shoot_hunting(c.model, *c.hunting, df, shoot);
+  const double other_ms = 1000.0 * static_cast<double>(std::clock() - c1) / CLOCKS_PER_SEC;
+  const char* method = c.sim.shoot_adams ? "Adams" : "BDF";
+  const char* other = c.sim.shoot_adams ? "BDF" : "Adams";
 
   c.sim.ramp_rates = {0.5, 0.25, 0.125};
   t0 = std::chrono::steady_clock::now();
@@ -73,16 +79,18 @@ int main() {
   std::printf("nonlinear critical speed of wheelset_deadband (ft/s) and CPU cost, measured in one run\n");
   std::printf("%-44s %12s %12s %10s\n", "method", "speed", "ms", "ratio");
   std::printf("%-44s %12.3f %12.2f %10.1f\n", "DF locus (continuation, lowest fold)", df.number("nonlinear_critical_speed"), df_ms, 1.0);
-  std::printf("%-44s %12.3f %12.2f %10.1f  (%zu orbits, CPU)\n", "exact orbits (shooting, lowest fold)", exact_critical,
-              shoot_ms, shoot_ms / df_ms, exact.points().size());
-  std::printf("%-44s %12.3f %12.2f %10.1f  (%zu orbits, CPU)\n", "exact orbits, Adams (shoot_method = adams)",
-              exact_adams.number("exact_critical_speed"), adams_ms, adams_ms / df_ms, exact_adams.points().size());
+  const std::string label = std::string("exact orbits (shooting, lowest fold), ") + method;
+  const std::string other_label = std::string("exact orbits, ") + other;
+  std::printf("%-44s %12.3f %12.2f %10.1f  (%zu orbits, CPU)\n", label.c_str(), exact_critical, shoot_ms,
+              shoot_ms / df_ms, exact.points().size());
+  std::printf("%-44s %12.3f %12.2f %10.1f  (%zu orbits, CPU)\n", other_label.c_str(),
+              exact_other.number("exact_critical_speed"), other_ms, other_ms / df_ms, exact_other.points().size());
   std::printf("%-44s %12.3f %12.2f %10.1f  (bias %+.3f %%)\n", "simulated ramp-down, 3 rates, rate -> 0", ramp_critical,
               ramp_ms, ramp_ms / df_ms, 100.0 * (ramp_critical / exact_critical - 1.0));
   std::printf("%-44s %12.3f %12.2f %10.1f\n", "simulated grid, 2 ft/s steps x 5 amplitudes", grid_critical, grid_ms,
               grid_ms / df_ms);
-  std::printf("exact branch CPU %.2f s (BDF), %.2f s (Adams) against the issue's target of 2 s\n", shoot_ms / 1000.0,
-              adams_ms / 1000.0);
+  std::printf("exact branch CPU %.2f s (%s, the case's shoot_method), %.2f s (%s) against the issue's target of 2 s\n",
+              shoot_ms / 1000.0, method, other_ms / 1000.0, other);
   std::printf("(grid: %d fixed-speed runs until the first speed that hunts from some start; it stops scanning\n"
               " there, so a full grid over the speed range would cost more)\n", runs);
   return 0;

@@ -50,6 +50,9 @@ Shooter::Shooter(const model::Model& m, const ShootOptions& o, const simulation:
     // The residual tolerance (1e-8) leaves a converged orbit's parameter uncertain at about
     // 1e-9: a fold where the orbit grazes a contact is located to that, not bisected further.
     options.turning_tol = 1e-9;
+    // Options::corner_steps stays off: taken across corners, the exact branches of the
+    // tabulated-geometry wheelsets run on past folds that validate's part matching (folds counted
+    // from the small-amplitude end) cannot place, and it then pairs DF points with other arms.
   }
   if (forcing) ode.set_input(*forcing);
   ode.continue_in(continued);
@@ -244,7 +247,7 @@ core::BranchRecord shoot_hunting(const model::Model& m, const HuntingOptions& ho
   for (std::size_t k = 0; starts.size() > 1 && k < starts.size() && k < kStartTries && !chosen; ++k) {
     guess = prepare(*starts[k]);
     const auto x = sh.correct(guess);
-    if (x && amplitude(*x) > A_lo) chosen = starts[k];
+    if (x && amplitude(*x) > A_lo) chosen = starts[k], guess = *x;  // the branch starts from the orbit found
     else progress(o.quiet, "the DF orbit at " + m.parameter() + " = " + fmt(starts[k]->x(lc.ip())) +
                                (x ? " leads Newton to the equilibrium" : " does not converge") + "; trying the next");
   }

@@ -280,8 +280,12 @@ class Tracer {
   }
 
   // Corrected point at arclength s from y along t (hyperplane orthogonal to t).
-  Correction at(const VectorXd& y, const VectorXd& t, double s) const {
+  // `near` (reuse_jacobian only; empty: none): a Jacobian formed nearer than the step's start,
+  // Broyden's start instead of the extrapolated one (a special point's location iterates).
+  Correction at(const VectorXd& y, const VectorXd& t, double s, const MatrixXd* near = nullptr) const {
     if (!o_.reuse_jacobian) return newton(sp_, predicted(y, t, s), t, y + s * t, o_);
+    if (near && near->rows() == quasi_.rows() && near->cols() == quasi_.cols())
+      return newton(sp_, predicted(y, t, s), t, y + s * t, o_, near);
     // The last two points' Jacobians extrapolated along the branch: an error of order s^2
     // instead of s, so that the quasi-Newton iterates contract fast from the start.
     MatrixXd J = quasi_;
@@ -347,7 +351,7 @@ class Tracer {
   // for straight arms), and location stops once those pin the turning value to turning_tol.
   template <class G>
   std::optional<Located> locate(const VectorXd& y, const VectorXd& t, double h, double g0, double gh, const G& g,
-                                double ftol, double stol, double guess, End ea, End eb, int turning) {
+                                double ftol, double stol, double guess, End ea, End eb, int turning, bool tangents) {
     double a = 0.0, b = h, fa = g0, fb = gh;
     std::optional<Located> best;
     int side = 0;                     // which end the last iterate replaced (-1: a, +1: b)
@@ -355,12 +359,18 @@ class Tracer {
     bool bisect = false;
     const bool corners = turning >= 0 && o_.turning_tol > 0.0;
     bool split = false, stalled = false;  // the last / some iterate's test stayed far from zero
+    MatrixXd near;                        // the last iterate's Jacobian (Options::reuse_jacobian)
     for (int it = 0; it < 60; ++it) {
       double s = bisect ? 0.5 * (a + b) : (fa * b - fb * a) / (fa - fb);
       double predicted = std::numeric_limits<double>::quiet_NaN();  // turning value where split
       if (split) {
         const Turning c = turning_point(y, t, ea, eb, turning);
-        if (c.s > a + 0.01 * (b - a) && c.s < b - 0.01 * (b - a)) s = c.s, predicted = c.meet;
+        const double margin = 0.01 * (b - a);
+        if (c.s > a + margin && c.s < b - margin) s = c.s, predicted = c.meet;
+        // Meeting next to an end: that end is near the corner, the other far off, and its
+        // tangent line is a poor guide. A probe as far beyond the meeting point brings it in.
+        else if (c.s > a && c.s <= a + margin) s = a + 2.0 * (c.s - a);
+        else if (c.s < b && c.s >= b - margin) s = b - 2.0 * (b - c.s);
       }
       if (it == 0 && guess > a && guess < b) s = guess;
       if (it == 1 && best && best->s == guess) {  // a probe just past the guess, on the root's side
@@ -368,9 +378,16 @@ class Tracer {
         s = guess == a ? std::min(a + d, b) : std::max(b - d, a);
       }
       if (!(s > a && s < b)) s = 0.5 * (a + b);
-      Correction c = at(y, t, s);
+      Correction c = at(y, t, s, &near);
+      if (!c.ok && near.size() > 0) c = at(y, t, s);  // the nearest Jacobian may be a fold's other side
       if (!c.ok) return best;
-      VectorXd ts = null_vector(sp_, c.x, t);
+      // The tangent from the Jacobian at the iterate itself (a fold's test is no more accurate
+      // than it); quasi-Newton then starts the next iterate's corrector from that Jacobian.
+      VectorXd ts;
+      if (tangents || corners) {
+        if (o_.reuse_jacobian) near.resize(0, 0);
+        ts = null_vector(sp_, c.x, t, o_.reuse_jacobian ? &near : nullptr);
+      }
       const double fs = g(c.x, ts);
       best = Located{std::move(c), std::move(ts), s};
       if (std::fabs(fs) < ftol || b - a < stol * h) return best;
@@ -387,15 +404,18 @@ class Tracer {
         side = +1;
       }
       if (corners) {
-        // The arms met where their tangent lines said, or the bracket's ends pin the value.
-        const double q = best->c.x(turning), pin = o_.turning_tol * std::fabs(q);
+        // The arms met where their tangent lines said, or the bracket's ends pin the value (to
+        // turning_tol of it, or of its scale where it is smaller: a turning value of 0 is pinned too).
+        const double q = best->c.x(turning), pin = o_.turning_tol * std::max(std::fabs(q), 1.0);
         if (std::fabs(q - predicted) <= pin || (stalled && turning_point(y, t, ea, eb, turning).spread <= pin))
           return best;
       }
       // A test that jumps (a verdict, a contact) defeats any secant: bisect when two iterates
-      // together did not halve the bracket.
+      // together did not halve the bracket. Once it has jumped, the arms' tangent lines guide
+      // every iterate: where an arm flattens into the corner its test is small, and a secant
+      // would creep along it.
       bisect = b - a > 0.5 * width2;
-      split = corners && std::fabs(fs) > 0.25 * std::min(std::fabs(g0), std::fabs(gh));
+      split = corners && (stalled || std::fabs(fs) > 0.25 * std::min(std::fabs(g0), std::fabs(gh)));
       stalled = stalled || split;
       width2 = width1, width1 = b - a;
     }
@@ -420,8 +440,10 @@ class Tracer {
       const double ga = mon->test(a, a, e), gb = mon->test(e, a, e);
       // The step's ends, for a fold that may be a corner (only then are they looked at).
       const bool corner = mon->turning() >= 0 && o_.turning_tol > 0.0;
-      const auto f = locate(y, t, h, ga, gb, g, mon->tolerance(a, e, ga, gb), mon->bracket(), found,
-                            corner ? End{y, t} : End{}, corner ? End{sp_.y(xn), tn} : End{}, mon->turning());
+      auto f = locate(y, t, h, ga, gb, g, mon->tolerance(a, e, ga, gb), mon->bracket(), found,
+                      corner ? End{y, t} : End{}, corner ? End{sp_.y(xn), tn} : End{}, mon->turning(),
+                      mon->needs_tangent());
+      if (f && f->t.size() == 0) f->t = null_vector(sp_, f->c.x, t);  // only the located point's
       if (f) {
         found = f->s;
         Point sp = make_point(f->c, f->t);
@@ -440,6 +462,7 @@ class Tracer {
 
   std::string loop(Branch& b, double h) {
     bool retried = false;  // the step was rejected since the last point
+    double turned_h = 0.0, turned = 0.0;  // the last step rejected for its turn since the last point
     while (true) {
       if (static_cast<int>(b.points.size()) >= o_.max_points)
         return "point budget reached (" + std::to_string(o_.max_points) + " points)";
@@ -456,8 +479,15 @@ class Tracer {
         return std::string("stopped at a converged point whose tangent or stability failed: ") + e.what();
       }
       const double turn = c.ok ? std::acos(std::clamp(tn.dot(t), -1.0, 1.0)) : 0.0;
-      if (!c.ok || jumped || turn > o_.max_turn) {
-        h *= o_.turn_steps && c.ok && !jumped ? turn_shrink(turn) : 0.5;
+      if (c.ok && !jumped && turn > o_.max_turn && !corner(h, turn, turned_h, turned)) {
+        turned_h = h, turned = turn;
+        h *= o_.turn_steps ? turn_shrink(turn) : 0.5;
+        retried = true;
+        if (h < o_.hmin) return "tangent turns too fast even at the minimum step (possible branch point or cusp)";
+        continue;
+      }
+      if (!c.ok || jumped) {
+        h *= 0.5;
         retried = true;
         if (h < o_.hmin)
           return c.ok ? "tangent turns too fast even at the minimum step (possible branch point or cusp)"
@@ -465,6 +495,7 @@ class Tracer {
                             fmt(o_.tol) + ")" + (c.why.empty() ? "" : ": " + c.why);
         continue;
       }
+      turned_h = 0.0;
       const VectorXd xn = sp_.x(c.x);
       if (const std::string bad = sp_.p.invalid(xn); !bad.empty()) return bad;
       try {
@@ -497,6 +528,14 @@ class Tracer {
       if (c.iterations <= 3 + slack && !hold) h = std::min(growth(turn) * h, o_.hmax);
       else if (c.iterations >= 7 + slack) h *= 0.7;
     }
+  }
+
+  // With Options::corner_steps, whether a step of length h that turned `turn` > max_turn crosses
+  // a corner of the branch: the step that was rejected before it, at least twice as long, turned
+  // as far (`prev_h`, `prev`; 0: none). Across a corner every step lands on the far arm with its
+  // tangent, so halving does not reduce the turn; a curvature's turn falls with the step.
+  bool corner(double h, double turn, double prev_h, double prev) const {
+    return o_.corner_steps && prev_h >= 2.0 * h * (1.0 - 1e-12) && turn >= 0.9 * prev;
   }
 
   // Step factor after a step rejected for turning `turn` > max_turn: a turn grows like the step
@@ -655,7 +694,10 @@ Branch trace(const Problem& p, const VectorXd& x0, const VectorXd& direction, co
 Branch trace_both_ways(const Problem& p, const VectorXd& x0, const VectorXd& direction, const Options& o, int fixed) {
   Branch fwd = trace(p, x0, direction, o, fixed);
   if (fwd.points.empty()) return fwd;
-  return merge(std::move(fwd), trace(p, x0, -direction, o, fixed));
+  // From the converged start, not the guess: Newton there takes one iterate (shooting: one
+  // monodromy, not the start's half dozen).
+  const VectorXd start = fwd.points.front().x;
+  return merge(std::move(fwd), trace(p, start, -direction, o, fixed));
 }
 
 }  // namespace dfcont::core

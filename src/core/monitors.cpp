@@ -71,6 +71,7 @@ class Bound : public Monitor {
   // Distance to the edge the step leaves by.
   double test(const Sample& s, const Sample&, const Sample& b) const override { return s.x(i_) - edge(b); }
   bool stops() const override { return true; }
+  bool needs_tangent() const override { return false; }
   std::string stop_reason(const Sample& b) const override { return "reached " + name_ + " = " + fmt(edge(b)); }
   double edge(const Sample& b) const { return b.x(i_) < lo_ ? lo_ : hi_; }
   // To 1e-9 of the step's span: 1e-12 absolute is below the corrector's own accuracy.
@@ -92,6 +93,7 @@ class Event : public Monitor {
   std::string name() const override { return name_; }
   double test(const Sample& s, const Sample&, const Sample&) const override { return g_(s.x); }
   bool stops() const override { return stop_; }
+  bool needs_tangent() const override { return false; }
   std::string stop_reason(const Sample&) const override { return "event " + name_; }
   double tolerance(const Sample& a, const Sample& b, double ga, double gb) const override {
     return relative_ > 0.0 ? relative_ * std::max(std::fabs(ga), std::fabs(gb)) : Monitor::tolerance(a, b, ga, gb);

@@ -69,8 +69,9 @@ struct Options {
   int max_newton = 12;
   // Folds at corners of the branch (a contact reached at the fold: the test jumps there): with
   // this > 0, a fold whose test stalls the secant is located by meeting the arms' tangent lines
-  // and taken as found once its parameter is pinned to this fraction. 0: bisection, to the
-  // test's own tolerance. Worth setting near the corrector's accuracy where iterates are costly.
+  // and taken as found once its parameter is pinned to this fraction (of its scaled value, at
+  // least 1). 0: bisection, to the test's own tolerance. Worth setting near the corrector's
+  // accuracy where iterates are costly.
   double turning_tol = 0.0;
   // Largest Newton step (max norm, scaled unknowns) before the corrector gives up as diverged.
   double max_correction = std::numeric_limits<double>::infinity();
@@ -86,6 +87,10 @@ struct Options {
   // too far shrinks by the square of the excess (to a quarter at most; at least by half). Off:
   // the fixed factors.
   bool turn_steps = false;
+  // A step rejected for its turn is taken, as a corner's crossing, when half of it (or less)
+  // turns as far: at a corner (an orbit reaching a contact) halving never resolves the turn, and
+  // the fold or stability monitors then locate what lies at the corner. Off: always halved.
+  bool corner_steps = false;
   std::vector<MonitorPtr> monitors;  // run in this order at every step
   const Stability* stability = nullptr;  // evaluated at every point when set
   bool detect_loop = true;

@@ -33,6 +33,9 @@ class Monitor {
   // Whether the step from a to b passes a special point (default: the test changes sign).
   virtual bool crossed(const Sample& a, const Sample& b) const;
   virtual bool needs_spectrum() const { return false; }
+  // Whether the test reads the sample's tangent: without, location iterates skip forming it (a
+  // Jacobian: for shooting a monodromy).
+  virtual bool needs_tangent() const { return true; }
   // Location stops when |test| falls below this (given the step's ends and their tests) or the
   // arclength bracket below `bracket` times the step.
   virtual double tolerance(const Sample& /*a*/, const Sample& /*b*/, double /*ga*/, double /*gb*/) const { return 1e-12; }
