@@ -160,9 +160,12 @@ std::optional<core::VectorXd> Shooter::from_simulation(const std::vector<double>
   return orbit->pack(starts, Tn, p);
 }
 
-std::optional<core::VectorXd> Shooter::correct(const core::VectorXd& x0) const {
+std::optional<core::VectorXd> Shooter::correct(const core::VectorXd& x0, std::string* why) const {
   const core::Correction c = core::correct(*orbit, x0, orbit->ip(), options);
-  if (!c.ok) return std::nullopt;
+  if (!c.ok) {
+    if (why) *why = c.why.empty() ? "residual above " + fmt(options.tol) + " after " + std::to_string(c.iterations) + " iterates" : c.why;
+    return std::nullopt;
+  }
   return c.x;
 }
 
@@ -246,10 +249,12 @@ core::BranchRecord shoot_hunting(const model::Model& m, const HuntingOptions& ho
   core::VectorXd guess;
   for (std::size_t k = 0; starts.size() > 1 && k < starts.size() && k < kStartTries && !chosen; ++k) {
     guess = prepare(*starts[k]);
-    const auto x = sh.correct(guess);
+    std::string why;
+    const auto x = sh.correct(guess, &why);
     if (x && amplitude(*x) > A_lo) chosen = starts[k], guess = *x;  // the branch starts from the orbit found
     else progress(o.quiet, "the DF orbit at " + m.parameter() + " = " + fmt(starts[k]->x(lc.ip())) +
-                               (x ? " leads Newton to the equilibrium" : " does not converge") + "; trying the next");
+                               (x ? " leads Newton to the equilibrium" : " does not converge (" + why + ")") +
+                               "; trying the next");
   }
   if (!chosen) guess = prepare(*(chosen = starts.front()));  // its own scales, not the last tried
   const core::Row& start = *chosen;

@@ -43,8 +43,9 @@ struct Shooter {
   // about T are integrated, then the next two rising crossings of the section give the start
   // state and the period. nullopt when the run does not cross the section twice.
   std::optional<core::VectorXd> from_simulation(const std::vector<double>& y0, double T, double p, int periods);
-  // Newton at the fixed parameter from x0; nullopt when it does not converge.
-  std::optional<core::VectorXd> correct(const core::VectorXd& x0) const;
+  // Newton at the fixed parameter from x0; nullopt when it does not converge (why, if given, says
+  // what stopped it).
+  std::optional<core::VectorXd> correct(const core::VectorXd& x0, std::string* why = nullptr) const;
   core::Options options;
 };
 
