@@ -533,19 +533,24 @@ TEST(Continuation, ACurvedPredictorNeedsFewerCorrectorIterates) {
   EXPECT_LT(newton[1], newton[0]) << "curved " << newton[1] << ", tangent " << newton[0];
 }
 
+namespace {
+// atan(x) = p: Newton from |x| > 1.39 overshoots further at every step.
+struct Atan : Problem {
+  mutable int residuals = 0;
+  int dim() const override { return 2; }
+  void residual(const VectorXd& x, VectorXd& F) const override {
+    ++residuals;
+    F.resize(1);
+    F(0) = std::atan(x(0)) - x(1);
+  }
+};
+}  // namespace
+
 // Options::max_correction: Newton on atan(x) = 0 from x = 2 overshoots further at every step
 // (|x| > 1.39 diverges); the corrector gives up at the first step beyond the bound, saying why,
 // instead of evaluating the residual ever farther away.
 TEST(Continuation, ADivergingCorrectorStopsAtTheStepBound) {
-  struct Atan : Problem {
-    mutable int residuals = 0;
-    int dim() const override { return 2; }
-    void residual(const VectorXd& x, VectorXd& F) const override {
-      ++residuals;
-      F.resize(1);
-      F(0) = std::atan(x(0)) - x(1);
-    }
-  } a;
+  Atan a;
   Options o = Options::steps(0.05, 0.2, 1e-12, 10);
   o.max_correction = 10.0;
   VectorXd x0(2);
@@ -556,6 +561,23 @@ TEST(Continuation, ADivergingCorrectorStopsAtTheStepBound) {
   // x: 2, -3.54, 13.95, -279: the third step is beyond 10; each iterate is a residual and a
   // difference Jacobian (3 residuals).
   EXPECT_LE(a.residuals, 3 * 3 + 1);
+}
+
+// Options::line_search: the same atan(x) = p from x = 2 (p = 0.3), where undamped Newton
+// diverges, converges to the closed form x = tan(p) once each step is halved until |residual|
+// falls: the first full step lands at x = -2.04 where |atan| is larger, half of it at -0.02.
+TEST(Continuation, ALineSearchConvergesWhereUndampedNewtonDiverges) {
+  Atan a;
+  Options o = Options::steps(0.05, 0.2, 1e-12, 10);
+  o.max_correction = 10.0;
+  VectorXd x0(2);
+  x0 << 2.0, 0.3;
+  EXPECT_FALSE(correct(a, x0, 1, o).ok);
+  o.line_search = true;
+  const Correction c = correct(a, x0, 1, o);
+  ASSERT_TRUE(c.ok) << c.why;
+  EXPECT_NEAR(c.x(0), std::tan(0.3), 1e-12);
+  EXPECT_EQ(c.x(1), 0.3);
 }
 
 // Options::newton_stall: Newton on x^3 - 2x + 2 = 0 from x = 0 cycles 0, 1, 0, 1, ... (the

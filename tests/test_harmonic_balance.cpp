@@ -9,6 +9,8 @@
 #include "dfcont/elements/builtin.hpp"
 #include "dfcont/numerics/fourier.hpp"
 #include "dfcont/problems/harmonic_balance.hpp"
+#include "dfcont/simulation/hybrid_ode.hpp"
+#include "dfcont/simulation/steady_state.hpp"
 #include "test_util.hpp"
 
 using namespace dfcont;
@@ -47,6 +49,23 @@ double jacobian_error(const HarmonicBalance& hb, const VectorXd& x) {
 }
 
 // Frequencies of the located folds of a forced record, ascending.
+// A hunting case's nonlinear critical speed by harmonic balance at each H, relative to `exact`;
+// stops at the first H without one (a failure then shows in the caller's size check).
+std::vector<double> critical_speed_errors(const std::string& file, double exact, std::initializer_list<int> orders) {
+  analysis::HuntingCase hc = analysis::load_hunting_case(case_path(file.c_str()));
+  hc.options.quiet = true;
+  std::vector<double> err;
+  for (int H : orders) {
+    hc.options.harmonics = harmonics(H);
+    const core::BranchRecord r = analysis::trace_hunting(hc.model, hc.options);
+    const auto& v = r.result("nonlinear_critical_speed")->value;
+    EXPECT_TRUE(v.has_value()) << file << ", H = " << H;
+    if (!v) break;
+    err.push_back(*v / exact - 1.0);
+  }
+  return err;
+}
+
 std::vector<double> fold_frequencies(const core::BranchRecord& r) {
   std::vector<double> w;
   for (const auto& s : r.specials)
@@ -469,22 +488,67 @@ TEST(HarmonicBalance, FreightCarRockAndRollJumpConvergesToTheExactFold) {
   EXPECT_LT(std::fabs(err[2]), 0.005);
 }
 
+TEST(HarmonicBalance, Section422WheelsetCriticalSpeedWithinHalfAPercentOfTheExactFold) {
+  // cases/wheelset_deadband_sec422.ini (F0y four times Table 2-1's): the exact periodic orbits
+  // fold at 124.508508 ft/s (dfcont shoot, validation/REPORT.md); the DF is 14 % above. The
+  // lateral slider sticks longer here, and the rate's plateau near zero makes undamped Newton
+  // cycle between sign patterns: without the line search the H = 7 branch stopped before its
+  // fold. H = 5 is 1.2 % above, H = 7 and H = 15 within the 0.5 %.
+  const std::vector<double> err = critical_speed_errors("wheelset_deadband_sec422.ini", 124.508508, {5, 7, 15});
+  ASSERT_EQ(err.size(), 3u);
+  EXPECT_GT(err[0], 0.01);
+  EXPECT_GT(err[1], 0.0);
+  EXPECT_LT(err[1], 0.005);
+  EXPECT_GT(err[2], 0.0);
+  EXPECT_LT(err[2], 0.003);
+}
+
+TEST(HarmonicBalance, ForcedWheelsetSweepResumesFromTheDfResonanceAndMatchesSimulation) {
+  // cases/wheelset_forced.ini at A_R = 0.01 ft, H = 5: from the linear response at 2 rad/s Newton
+  // does not converge (superharmonic resonances of the Coulomb slider lie there), so the sweep
+  // resumes from the DF resonance and traces both ways, one piece reaching w_max = 40 rad/s.
+  // Below the resonance, at w = 8 rad/s, the response's first harmonic equals the steady state of
+  // the exact equations from rest (CVODE, run_to_steady) to 1e-3 (3.7e-5 measured), its half
+  // peak-to-peak to 1 % (0.57 %: the harmonics above 5).
+  analysis::ForcedCase fc = analysis::load_forced_case(case_path("wheelset_forced.ini"), {"forced.amplitude=0.01"});
+  fc.options.quiet = true;
+  fc.options.harmonics = harmonics(5);
+  const core::BranchRecord r = analysis::trace_forced(fc.model, fc.options);
+  ASSERT_GE(r.branches.size(), 2u);
+  EXPECT_EQ(r.branches[0].rows, 0u) << r.branches[0].stop_reason;
+  double w_hi = 0.0;
+  const core::Row* at8 = nullptr;
+  const int kw = r.column("omega");
+  for (const core::Row* p : r.points()) {
+    const double w = p->values[static_cast<std::size_t>(kw)];
+    w_hi = std::max(w_hi, w);
+    if (!at8 || std::fabs(w - 8.0) < std::fabs(at8->values[static_cast<std::size_t>(kw)] - 8.0)) at8 = p;
+  }
+  EXPECT_NEAR(w_hi, 40.0, 1e-6);
+  ASSERT_TRUE(at8);
+  const double w = at8->values[static_cast<std::size_t>(kw)];
+  ASSERT_NEAR(w, 8.0, 0.1);
+  simulation::HybridOde ode(fc.model);
+  ode.set_input({w, 0.01, {}, nullptr});
+  simulation::SteadyOptions so;
+  so.period = 2.0 * std::numbers::pi / w;
+  so.forced = true;
+  so.max_periods = 300;
+  const simulation::SteadyState st = simulation::run_to_steady(ode, 0.0, ode.initial_state(VectorXd::Zero(2), VectorXd::Zero(2)), so);
+  ASSERT_EQ(st.outcome, "periodic");
+  const double h1 = at8->values[static_cast<std::size_t>(r.column("amplitude"))];
+  const double peak = at8->values[static_cast<std::size_t>(r.column("peak_y_w"))];
+  EXPECT_NEAR(h1 / std::abs(st.first_harmonic[0]), 1.0, 1e-3) << h1 << " vs " << std::abs(st.first_harmonic[0]);
+  EXPECT_NEAR(peak / st.amplitude[0], 1.0, 0.01) << peak << " vs " << st.amplitude[0];
+}
+
 TEST(HarmonicBalance, WheelsetCriticalSpeedConvergesToTheExactFold) {
   // cases/wheelset_deadband.ini (Table 2-1): the exact periodic orbits of the same equations fold
   // at 129.1337763 ft/s (dfcont shoot, validation/REPORT.md). The lateral Coulomb slider sticks
   // for part of the cycle, which the sgn law approaches only as H grows: the DF is 1.8 % above,
   // H = 9 1.2 %, H = 23 within the 0.5 %.
-  analysis::HuntingCase hc = analysis::load_hunting_case(case_path("wheelset_deadband.ini"));
-  hc.options.quiet = true;
-  const double exact = 129.1337763;
-  std::vector<double> err;
-  for (int H : {9, 23}) {
-    hc.options.harmonics = harmonics(H);
-    const core::BranchRecord r = analysis::trace_hunting(hc.model, hc.options);
-    const auto& v = r.result("nonlinear_critical_speed")->value;
-    ASSERT_TRUE(v.has_value()) << "H = " << H;
-    err.push_back(*v / exact - 1.0);
-  }
+  const std::vector<double> err = critical_speed_errors("wheelset_deadband.ini", 129.1337763, {9, 23});
+  ASSERT_EQ(err.size(), 2u);
   EXPECT_GT(err[0], 0.01);
   EXPECT_GT(err[1], 0.0);  // from above, as every H before it
   EXPECT_LT(err[1], 0.005);

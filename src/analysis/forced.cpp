@@ -9,6 +9,7 @@
 #include <iostream>
 #include <memory>
 #include <numbers>
+#include <optional>
 
 #include "dfcont/error.hpp"
 #include "dfcont/models/builtin_models.hpp"
@@ -144,7 +145,10 @@ void set_hysteresis(core::BranchRecord& r) {
       if (s.kind == core::SpecialKind::jump_up) up = w;
       if (s.kind == core::SpecialKind::jump_down) down = w;
     }
-    if (up > 0.0 && down > 0.0) b.values = {{"hysteresis_from", std::min(up, down)}, {"hysteresis_to", std::max(up, down)}};
+    if (up > 0.0 && down > 0.0) {
+      b.values.emplace_back("hysteresis_from", std::min(up, down));
+      b.values.emplace_back("hysteresis_to", std::max(up, down));
+    }
   }
 }
 
@@ -172,6 +176,71 @@ void add_speed(core::BranchRecord& r, const ForcedOptions& o) {
   r.plot.x_label = "speed";
 }
 
+// The largest frequency among a branch's points.
+double reached(const core::Branch& b, int ifree) {
+  double w = 0.0;
+  for (const auto& p : b.points) w = std::max(w, p.x(ifree));
+  return w;
+}
+
+// Points of the DF branch at A_R = f above frequency w, in the order harmonic balance tries them:
+// largest amplitude first (at a resonance friction slips most, and the higher harmonics are
+// smallest), then the amplitude's quartiles below it.
+std::vector<VectorXd> df_points_above(const model::Model& m, const ForcedOptions& o, double f, double w) {
+  ForcedOptions dfo = o;
+  dfo.harmonics.reset();
+  dfo.amplitudes = {f};
+  dfo.quiet = true;
+  const core::BranchRecord df = trace_forced(m, dfo);
+  const int kw = df.column("omega"), ka = df.column("amplitude");
+  std::vector<const core::Row*> rows;
+  for (const auto& row : df.rows)
+    if (row.label.empty() && row.values[static_cast<std::size_t>(kw)] > w * (1.0 + 1e-6)) rows.push_back(&row);
+  std::sort(rows.begin(), rows.end(), [&](const core::Row* a, const core::Row* b) {
+    return a->values[static_cast<std::size_t>(ka)] > b->values[static_cast<std::size_t>(ka)];
+  });
+  std::vector<VectorXd> out;
+  for (double q : {0.0, 0.25, 0.5, 0.75})
+    if (!rows.empty()) out.push_back(rows[static_cast<std::size_t>(q * static_cast<double>(rows.size() - 1))]->x);
+  return out;
+}
+
+// Harmonic balance of a frequency sweep that stopped short of w_max (Newton fails where friction
+// sticks at small response, or at a superharmonic resonance): further branches from DF points
+// above the highest frequency reached, each raised one harmonic at a time and traced both ways,
+// until one reaches w_max or no DF point is left. Each is a branch of its own: the gap between
+// them shows in the table, with why each stopped.
+template <class Add>
+void resume(const model::Model& m, const ForcedOptions& o, double f, const ForcedSetup& su, const core::Options& co,
+            double w, Add&& add) {
+  constexpr int kPieces = 4;
+  for (int piece = 1; piece < kPieces && w < o.w_max * (1.0 - 1e-9); ++piece) {
+    std::optional<core::Branch> next;
+    double from_w = 0.0;
+    for (const VectorXd& xd : df_points_above(m, o, f, w)) {
+      const double wd = su.df->w(xd);
+      const VectorXd guess = su.hb->lift(su.df->X(xd), wd, wd);
+      const core::Correction c = problems::raise_harmonics(*su.hb, guess, su.ifree, co);
+      if (!c.ok) continue;
+      VectorXd dir = VectorXd::Zero(su.hb->dim());
+      dir(su.ifree) = 1.0;
+      next = core::trace_both_ways(*su.hb, c.x, dir, co, su.ifree);
+      from_w = wd;
+      break;
+    }
+    if (!next || next->points.empty()) return;
+    add(*next, ", from the DF point at " + fmt(from_w, "rad/s"));
+    w = std::max(w * (1.0 + 1e-6), reached(*next, su.ifree));
+  }
+}
+
+void report(const ForcedOptions& o, int id, double f, const std::string& from, const core::Branch& b) {
+  if (!o.quiet)
+    std::cerr << "forced: branch " << id << " (" << (o.sweep == Sweep::frequency ? "A_R = " : "w = ") << f << from
+              << "): " << b.points.size() << " points, " << b.specials.size() << " special points; "
+              << (b.start_stop_reason.empty() ? "" : b.start_stop_reason + " | ") << b.stop_reason << "\n";
+}
+
 }  // namespace
 
 core::BranchRecord trace_forced(const model::Model& m, const ForcedOptions& o) {
@@ -186,19 +255,28 @@ core::BranchRecord trace_forced(const model::Model& m, const ForcedOptions& o) {
     dir(su.ifree) = 1.0;
     core::Options co = o.steps;
     co.stability = su.stability.get();
+    co.line_search = su.hb != nullptr;  // as in hunting: the sign law's stick phases
     const std::string swept = freq ? "frequency" : "input amplitude";
     co.monitors = {core::fold_monitor(su.ifree, swept), core::stability_monitor(),
                    core::bound_monitor(su.ifree, freq ? o.w_min : 0.0, freq ? o.w_max : o.AR_max, swept)};
-    const core::Branch b = core::trace(pr, su.x0, dir, co, su.ifree);
-    const std::size_t first = r.specials.size();
-    const int id = core::append_branch(r, pr, b, freq ? "input_amplitude = " + fmt(f, m.input_unit()) : "omega = " + fmt(f, "rad/s"));
-    r.branches.back().values = {{freq ? "input_amplitude" : "omega", f}};
-    if (!o.quiet)
-      std::cerr << "forced: branch " << id << " (" << (freq ? "A_R = " : "w = ") << f << "): " << b.points.size()
-                << " points, " << b.specials.size() << " special points; " << b.stop_reason << "\n";
-    if (freq)
-      for (std::size_t k = first; k < r.specials.size(); ++k)
-        if (r.specials[k].kind == core::SpecialKind::fold) classify_jump(r, r.specials[k]);
+    const std::string label = freq ? "input_amplitude = " + fmt(f, m.input_unit()) : "omega = " + fmt(f, "rad/s");
+    auto add = [&](const core::Branch& b, const std::string& from) {
+      const std::size_t first = r.specials.size();
+      const int id = core::append_branch(r, pr, b, label + from);
+      r.branches.back().values = {{freq ? "input_amplitude" : "omega", f}};
+      report(o, id, f, from, b);
+      if (freq)
+        for (std::size_t k = first; k < r.specials.size(); ++k)
+          if (r.specials[k].kind == core::SpecialKind::fold) classify_jump(r, r.specials[k]);
+    };
+    VectorXd x0 = su.x0;
+    if (su.hb) {  // the linear response raised one harmonic at a time; else the trace says why
+      const core::Correction c = problems::raise_harmonics(*su.hb, x0, su.ifree, co);
+      if (c.ok) x0 = c.x;
+    }
+    const core::Branch b = core::trace(pr, x0, dir, co, su.ifree);
+    add(b, "");
+    if (su.hb && freq) resume(m, o, f, su, co, b.points.empty() ? o.w_min : reached(b, su.ifree), add);
   }
   set_hysteresis(r);
   set_peak(r);

@@ -90,6 +90,9 @@ core::Options core_options(const HuntingOptions& o, int ip, int iA, const core::
   // there, and the steps shrink to pass them and then grow back. (Harmonic balance keeps the
   // fixed factors: its branches were not measured with these.)
   if (o.turn_steps && !o.harmonics) co.newton_stall = 3, co.turn_steps = true;
+  // Harmonic balance of Coulomb friction by the sign law: undamped Newton cycles where the
+  // rate's plateau (the stick phase) dips across zero.
+  co.line_search = o.harmonics.has_value();
   co.monitors = {core::fold_monitor(ip, par), core::stability_monitor(), core::bound_monitor(ip, o.p_min, o.p_max, par),
                  core::bound_monitor(iA, o.A_min, o.A_max, "amplitude")};
   return co;
@@ -100,31 +103,6 @@ void progress(const HuntingOptions& o, int id, const std::string& from, const co
     std::cerr << "hunting: branch " << id << " (" << from << "): " << b.points.size() << " points, " << b.specials.size()
               << " special points; ends: " << (b.start_stop_reason.empty() ? "" : b.start_stop_reason + " | ")
               << b.stop_reason << "\n";
-}
-
-// The DF point raised to H harmonics one harmonic at a time, Newton holding the unknown `fixed`
-// (the amplitude, or the parameter for loci flat in amplitude) each time: Newton straight from
-// the DF point fails for H >~ 9 on friction models.
-core::Correction harmonic_start(const problems::HarmonicBalance& hb, const VectorXd& df_point, int fixed,
-                                const HuntingOptions& o) {
-  problems::HarmonicSetup s = hb.setup();
-  s.harmonics = 1;
-  auto low = std::make_unique<problems::HarmonicBalance>(hb.model(), hb.ref(), s);
-  core::Correction c;
-  c.x = low->resize(df_point, hb);
-  for (int h = 1; h <= hb.basis().harmonics(); ++h) {
-    s.harmonics = h;
-    auto next = std::make_unique<problems::HarmonicBalance>(hb.model(), hb.ref(), s);
-    const VectorXd guess = next->resize(c.x, *low);
-    next->set_reference(guess);
-    c = core::correct(*next, guess, fixed, o.steps);
-    if (!c.ok) {
-      c.why = "Newton failed at H = " + std::to_string(h) + (c.why.empty() ? "" : ": " + c.why);
-      return c;
-    }
-    low = std::move(next);
-  }
-  return c;
 }
 
 // DF points of a branch to start harmonic balance from, in the order tried: the branch's start,
@@ -180,7 +158,7 @@ core::BranchRecord harmonic_hunting(const model::Model& m, const HuntingOptions&
     std::string tried;
     for (std::size_t i : start_candidates(df, bi)) {
       row = &df.rows[i];
-      c = harmonic_start(hb, hb.lift(lc.X(row->x), row->x(lc.iw()), row->x(lc.ip())), fixed, o);
+      c = problems::raise_harmonics(hb, hb.lift(lc.X(row->x), row->x(lc.iw()), row->x(lc.ip())), fixed, co);
       if (c.ok) break;
       tried += (tried.empty() ? "" : "; ") + std::string("at A = ") + fmt(row->x(lc.iA())) + ": " + c.why;
     }

@@ -285,6 +285,7 @@ core::BranchRecord shoot_hunting(const model::Model& m, const HuntingOptions& ho
   core::BranchRecord r = core::make_record(po, "shoot_hunting", m.name(), m.units(), "branch", "branch", opt.tol);
   r.stability = sh.floquet->name();
   core::append_branch(r, po, b, "exact orbits from " + started + " at " + m.parameter() + " = " + fmt(p0, unit_of(m, m.parameter())));
+  r.branches.back().values = {{"df_branch", start.branch}};  // pairs it with the DF (and HB) branch it started from
   classify(r);
   progress(o.quiet, std::to_string(b.points.size()) + " orbits; ends: " + b.start_stop_reason + " | " + b.stop_reason);
   // The lowest parameter of any exact orbit found: the exact nonlinear critical speed when a
@@ -368,6 +369,7 @@ core::BranchRecord shoot_forced(const model::Model& m, const ForcedOptions& fo, 
       first = false;
     }
     core::append_branch(r, po, b, "exact orbits, " + bi.description);
+    r.branches.back().values = {{freq ? "input_amplitude" : "omega", freq ? AR : w}};  // pairs it with other methods' branches
     progress(o.quiet, std::to_string(b.points.size()) + " orbits; ends: " + b.start_stop_reason + " | " + b.stop_reason);
   }
   if (first) throw Error("shoot: the DF forced record has no branch to start from");

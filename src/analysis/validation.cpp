@@ -517,38 +517,69 @@ MonteCarlo monte_carlo(const model::Model& m, const RandomOptions& o, const Rand
 
 namespace {
 
+// What pairs a branch of one record with a branch of another: its value `fixed` (a forced sweep's
+// input amplitude: harmonic balance may trace one amplitude in several pieces; the DF branch
+// exact hunting orbits started from), from the branch's values or its first row, or its id when
+// `fixed` is empty or neither has it (DF and harmonic-balance loci: one branch per DF branch).
+double branch_key(const core::BranchRecord& r, int id, const std::string& fixed) {
+  if (fixed.empty()) return id;
+  for (const auto& [name, value] : r.branches[static_cast<std::size_t>(id)].values)
+    if (name == fixed) return value;
+  for (std::size_t k = 0; k < r.columns.size(); ++k)
+    if (r.columns[k].name == fixed)
+      for (const auto& row : r.rows)
+        if (row.branch == id) return row.values[k];
+  return id;
+}
+
 template <class Trace>
 std::vector<HarmonicRow> harmonic_rows(const model::Model& m, const std::vector<int>& orders, const Validation& v,
-                                       const std::string& x, const std::string& out, Trace&& trace) {
+                                       const std::string& x, const std::string& out, const std::string& fixed,
+                                       Trace&& trace) {
   std::vector<HarmonicRow> rows;
   if (orders.empty()) return rows;
   std::vector<int> all{0};  // the DF first
   all.insert(all.end(), orders.begin(), orders.end());
+  auto same = [](double a, double b) { return std::fabs(a - b) <= 1e-12 * std::max(std::fabs(a), 1.0); };
   for (int H : all) {
     std::optional<problems::HarmonicSetup> hs;
     if (H > 0) hs = problems::HarmonicSetup{H, 0, false};
     const std::clock_t t0 = std::clock();
     const core::BranchRecord r = trace(hs);
     const double ms = 1e3 * double(std::clock() - t0) / CLOCKS_PER_SEC;
+    std::vector<double> keys;
     for (const auto& b : r.branches) {
+      const double key = branch_key(r, b.id, fixed);
+      if (std::any_of(keys.begin(), keys.end(), [&](double k) { return same(k, key); })) continue;
+      keys.push_back(key);
       HarmonicRow row;
-      row.H = H, row.N = hs ? problems::HarmonicSetup::default_samples(m, H) : 0, row.branch = b.id, row.cpu_ms = ms;
+      row.H = H, row.N = hs ? problems::HarmonicSetup::default_samples(m, H) : 0, row.cpu_ms = ms;
+      row.branch = static_cast<int>(keys.size()) - 1;  // the id when keyed by id
+      std::vector<int> pieces;
+      for (const auto& c : r.branches)
+        if (same(branch_key(r, c.id, fixed), key)) pieces.push_back(c.id);
+      auto mine = [&](int id) { return std::find(pieces.begin(), pieces.end(), id) != pieces.end(); };
       for (const auto& sp : r.specials)
-        if (sp.branch == b.id && (sp.kind == core::SpecialKind::fold || sp.kind == core::SpecialKind::jump_up ||
-                                  sp.kind == core::SpecialKind::jump_down))
+        if (mine(sp.branch) && (sp.kind == core::SpecialKind::fold || sp.kind == core::SpecialKind::jump_up ||
+                                sp.kind == core::SpecialKind::jump_down))
           row.folds.push_back(r.value(sp.row, x));
       for (const core::Row* f : v.exact.rows_of(core::SpecialKind::fold))
-        if (f->branch == b.id) row.exact.push_back(f->values[static_cast<std::size_t>(v.exact.column(x))]);
+        if (same(branch_key(v.exact, f->branch, fixed), key))
+          row.exact.push_back(f->values[static_cast<std::size_t>(v.exact.column(x))]);
       std::sort(row.folds.begin(), row.folds.end());
       std::sort(row.exact.begin(), row.exact.end());
       const int ka = r.column(out);
       for (const core::Row* p : r.points()) {
-        if (p->branch != b.id) continue;
+        if (!mine(p->branch)) continue;
         row.peak = std::max(row.peak, p->values[static_cast<std::size_t>(ka)]);
         for (std::size_t c = 0; c < r.columns.size(); ++c)
           if (r.columns[c].name.rfind("lift_", 0) == 0) row.lift = std::max(row.lift, p->values[c]);
       }
-      if (row.folds.empty()) row.note = b.stop_reason;
+      if (row.folds.empty())
+        for (int id : pieces) {
+          const std::string& why = r.branches[static_cast<std::size_t>(id)].stop_reason;
+          if (row.note.find(why) == std::string::npos) row.note += (row.note.empty() ? "" : "; ") + why;
+        }
       rows.push_back(row);
     }
   }
@@ -559,7 +590,7 @@ std::vector<HarmonicRow> harmonic_rows(const model::Model& m, const std::vector<
 
 std::vector<HarmonicRow> harmonic_hunting(const model::Model& m, const HuntingOptions& ho, const Validation& v,
                                           const std::vector<int>& orders) {
-  return harmonic_rows(m, orders, v, m.parameter(), "amplitude", [&](const std::optional<problems::HarmonicSetup>& h) {
+  return harmonic_rows(m, orders, v, m.parameter(), "amplitude", "df_branch", [&](const std::optional<problems::HarmonicSetup>& h) {
     HuntingOptions o = ho;
     o.quiet = true;
     o.harmonics = h;
@@ -569,7 +600,8 @@ std::vector<HarmonicRow> harmonic_hunting(const model::Model& m, const HuntingOp
 
 std::vector<HarmonicRow> harmonic_forced(const model::Model& m, const ForcedOptions& fo, const Validation& v,
                                          const std::vector<int>& orders) {
-  return harmonic_rows(m, orders, v, "omega", "amplitude", [&](const std::optional<problems::HarmonicSetup>& h) {
+  const std::string fixed = fo.sweep == problems::Sweep::frequency ? "input_amplitude" : "";
+  return harmonic_rows(m, orders, v, "omega", "amplitude", fixed, [&](const std::optional<problems::HarmonicSetup>& h) {
     ForcedOptions o = fo;
     o.quiet = true;
     o.harmonics = h;

@@ -85,6 +85,34 @@ bool formed_jacobian(const Scaled& sp, const VectorXd& y, const VectorXd& f, Mat
   }
 }
 
+// Residual and arclength condition together, the merit the line search decreases.
+double merit(const VectorXd& f, const VectorXd& a, const VectorXd& y, const VectorXd& yref) {
+  const double r = a.dot(y - yref);
+  return std::sqrt(f.squaredNorm() + r * r);
+}
+
+// The fraction of the Newton step dy from y that decreases the merit (Armijo, halving up to
+// 2^-10), with the residual there left in f_try; 0 when none does or a trial's residual is
+// undefined (then the full step, and Newton's own tests decide). A set-valued law (Coulomb
+// friction by the sign law) makes the residual's derivative unbounded where a pair of sign
+// changes is born, and undamped Newton then cycles between two such sign patterns.
+double backtrack(const Scaled& sp, const VectorXd& y, const VectorXd& dy, const VectorXd& a, const VectorXd& yref,
+                 const VectorXd& f, VectorXd& f_try) {
+  const double m0 = merit(f, a, y, yref);
+  VectorXd trial;
+  double lambda = 1.0;
+  for (int k = 0; k <= 10; ++k, lambda *= 0.5) {
+    trial = y + lambda * dy;
+    try {
+      sp.F(trial, f_try);
+    } catch (const Error&) {
+      return 0.0;
+    }
+    if (finite(f_try) && merit(f_try, a, trial, yref) <= (1.0 - 1e-4 * lambda) * m0) return lambda;
+  }
+  return 0.0;
+}
+
 // `quasi` (scaled; empty: none) is a Jacobian from near y, the last converged point's. Given,
 // Newton starts from it and improves it by Broyden's update, forming the Jacobian only where the
 // residual stops falling: a problem whose Jacobian costs many residuals (shooting: a monodromy
@@ -100,13 +128,17 @@ Correction newton(const Scaled& sp, VectorXd y, const VectorXd& a, const VectorX
   VectorXd f, f_prev, dy, rhs(m);
   double best = std::numeric_limits<double>::infinity();
   int since_best = 0;
+  bool have_f = false;  // the line search has evaluated the residual at y already
   for (int it = 0; it <= o.max_newton; ++it) {
-    try {
-      sp.F(y, f);
-    } catch (const Error& e) {
-      c.why = e.what();  // the residual is undefined here (e.g. outside a table): not a solution
-      return c;
+    if (!have_f) {
+      try {
+        sp.F(y, f);
+      } catch (const Error& e) {
+        c.why = e.what();  // the residual is undefined here (e.g. outside a table): not a solution
+        return c;
+      }
     }
+    have_f = false;
     if (!finite(f)) return c;
     const double res = f.lpNorm<Eigen::Infinity>();
     // Converged when the residual is small and the last Newton step was already tiny: the
@@ -162,6 +194,11 @@ Correction newton(const Scaled& sp, VectorXd y, const VectorXd& a, const VectorX
       return c;
     }
     f_prev.swap(f), last_res = res;
+    if (o.line_search) {
+      const double lambda = backtrack(sp, y, dy, a, yref, f_prev, f);
+      if (lambda > 0.0 && lambda < 1.0) dy *= lambda, last_step *= lambda;
+      have_f = lambda > 0.0;
+    }
     y += dy;
     c.iterations = it + 1;
   }

@@ -257,6 +257,44 @@ VectorXd HarmonicBalance::lift(const VectorXcd& X, double ww, double val) const 
   return x;
 }
 
+std::unique_ptr<HarmonicBalance> HarmonicBalance::with_harmonics(int H) const {
+  HarmonicSetup s = setup_;
+  s.harmonics = H;
+  auto hb = kind_ == Kind::limit_cycle ? std::make_unique<HarmonicBalance>(m_, ref_, s)
+                                       : std::make_unique<HarmonicBalance>(m_, shape_, sweep_, fixed_, s);
+  hb->ref_ = ref_;
+  return hb;
+}
+
+namespace {
+// Unknown `i` of `from` (a coefficient of a DOF, or one after them: omega, the parameter) in
+// `to`, the same problem with other H.
+int same_unknown(int i, const HarmonicBalance& from, const HarmonicBalance& to) {
+  const int n = from.model().n(), nc = from.coefficients();
+  if (i >= n * nc) return n * to.coefficients() + (i - n * nc);
+  if (i % nc >= to.coefficients()) throw Error("harmonic balance: a harmonic above H = 1 cannot be held while raising H");
+  return to.iq(i / nc, i % nc);
+}
+}  // namespace
+
+core::Correction raise_harmonics(const HarmonicBalance& hb, const VectorXd& x, int fixed, const core::Options& o) {
+  std::unique_ptr<HarmonicBalance> low = hb.with_harmonics(1);
+  core::Correction c;
+  c.x = low->resize(x, hb);
+  for (int h = 1; h <= hb.basis().harmonics(); ++h) {
+    auto next = hb.with_harmonics(h);
+    const VectorXd guess = next->resize(c.x, *low);
+    next->set_reference(guess);
+    c = core::correct(*next, guess, same_unknown(fixed, hb, *next), o);
+    if (!c.ok) {
+      c.why = "Newton failed at H = " + std::to_string(h) + (c.why.empty() ? "" : ": " + c.why);
+      return c;
+    }
+    low = std::move(next);
+  }
+  return c;
+}
+
 VectorXd HarmonicBalance::resize(const VectorXd& x, const HarmonicBalance& from) const {
   VectorXd y = VectorXd::Zero(dim());
   const int k = std::min(nc_, from.nc_);

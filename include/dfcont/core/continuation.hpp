@@ -80,6 +80,9 @@ struct Options {
   // contact) Newton can cycle instead of converging; the step is then rejected after a few
   // iterates instead of max_newton.
   int newton_stall = 0;
+  // Each Newton step is shortened by halving until it decreases the residual (with the
+  // arclength condition): for set-valued laws by the sign law, where undamped Newton cycles.
+  bool line_search = false;
   int max_points = 500;
   double max_turn = 0.35;  // largest angle between successive tangents (rad)
   // Steps sized by the tangent's turn: after a point whose turn was well below max_turn the step

@@ -116,6 +116,9 @@ class HarmonicBalance : public core::Problem {
   VectorXd resize(const VectorXd& x, const HarmonicBalance& from) const;
   // Typical magnitudes from a point (scales of unknowns and equations).
   void set_reference(const VectorXd& x);
+  // The same problem (kind, reference DOF or input shape, sweep, fixed parameter, N) with H
+  // harmonics.
+  std::unique_ptr<HarmonicBalance> with_harmonics(int H) const;
 
   // The model's equations in harmonic coefficients, unscaled (n nc values), with the derivatives
   // when asked: J by Q and w (and A_R for an amplitude sweep); Hill's quadratic pencil
@@ -166,5 +169,11 @@ class HillStability : public core::Stability {
  private:
   const HarmonicBalance& hb_;
 };
+
+// x, a rough point of hb (a DF point lifted: harmonics above the first zero), corrected with the
+// harmonics raised one at a time from H = 1, Newton holding unknown `fixed` at each order:
+// Newton straight from a DF point fails for H >~ 9 on friction models. Correction::x is in hb's
+// unknowns; on failure `why` names the order.
+core::Correction raise_harmonics(const HarmonicBalance& hb, const VectorXd& x, int fixed, const core::Options& o);
 
 }  // namespace dfcont::problems
