@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <numbers>
@@ -229,7 +230,9 @@ void resume(const model::Model& m, const ForcedOptions& o, double f, const Force
       break;
     }
     if (!next || next->points.empty()) return;
-    add(*next, ", from the DF point at " + fmt(from_w, "rad/s"));
+    char at[64];
+    std::snprintf(at, sizeof at, ", from the DF point at %.4g rad/s", from_w);  // a legend entry: short
+    add(*next, at);
     w = std::max(w * (1.0 + 1e-6), reached(*next, su.ifree));
   }
 }
