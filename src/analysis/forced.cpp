@@ -184,15 +184,10 @@ double reached(const core::Branch& b, int ifree) {
   return w;
 }
 
-// Points of the DF branch at A_R = f above frequency w, in the order harmonic balance tries them:
+// Points of the DF record df above frequency w, in the order harmonic balance tries them:
 // largest amplitude first (at a resonance friction slips most, and the higher harmonics are
 // smallest), then the amplitude's quartiles below it.
-std::vector<VectorXd> df_points_above(const model::Model& m, const ForcedOptions& o, double f, double w) {
-  ForcedOptions dfo = o;
-  dfo.harmonics.reset();
-  dfo.amplitudes = {f};
-  dfo.quiet = true;
-  const core::BranchRecord df = trace_forced(m, dfo);
+std::vector<VectorXd> df_points_above(const core::BranchRecord& df, double w) {
   const int kw = df.column("omega"), ka = df.column("amplitude");
   std::vector<const core::Row*> rows;
   for (const auto& row : df.rows)
@@ -215,10 +210,16 @@ template <class Add>
 void resume(const model::Model& m, const ForcedOptions& o, double f, const ForcedSetup& su, const core::Options& co,
             double w, Add&& add) {
   constexpr int kPieces = 4;
+  if (!(w < o.w_max * (1.0 - 1e-9))) return;
+  ForcedOptions dfo = o;
+  dfo.harmonics.reset();
+  dfo.amplitudes = {f};
+  dfo.quiet = true;
+  const core::BranchRecord df = trace_forced(m, dfo);  // the DF branch at this A_R, once
   for (int piece = 1; piece < kPieces && w < o.w_max * (1.0 - 1e-9); ++piece) {
     std::optional<core::Branch> next;
     double from_w = 0.0;
-    for (const VectorXd& xd : df_points_above(m, o, f, w)) {
+    for (const VectorXd& xd : df_points_above(df, w)) {
       const double wd = su.df->w(xd);
       const VectorXd guess = su.hb->lift(su.df->X(xd), wd, wd);
       const core::Correction c = problems::raise_harmonics(*su.hb, guess, su.ifree, co);

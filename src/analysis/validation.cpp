@@ -547,24 +547,23 @@ std::vector<HarmonicRow> harmonic_rows(const model::Model& m, const std::vector<
     const std::clock_t t0 = std::clock();
     const core::BranchRecord r = trace(hs);
     const double ms = 1e3 * double(std::clock() - t0) / CLOCKS_PER_SEC;
-    std::vector<double> keys;
+    std::vector<double> key(r.branches.size()), exact_key(v.exact.branches.size()), keys;
+    for (const auto& b : r.branches) key[static_cast<std::size_t>(b.id)] = branch_key(r, b.id, fixed);
+    for (const auto& b : v.exact.branches) exact_key[static_cast<std::size_t>(b.id)] = branch_key(v.exact, b.id, fixed);
     for (const auto& b : r.branches) {
-      const double key = branch_key(r, b.id, fixed);
-      if (std::any_of(keys.begin(), keys.end(), [&](double k) { return same(k, key); })) continue;
-      keys.push_back(key);
+      const double k = key[static_cast<std::size_t>(b.id)];
+      if (std::any_of(keys.begin(), keys.end(), [&](double seen) { return same(seen, k); })) continue;
+      keys.push_back(k);
       HarmonicRow row;
       row.H = H, row.N = hs ? problems::HarmonicSetup::default_samples(m, H) : 0, row.cpu_ms = ms;
       row.branch = static_cast<int>(keys.size()) - 1;  // the id when keyed by id
-      std::vector<int> pieces;
-      for (const auto& c : r.branches)
-        if (same(branch_key(r, c.id, fixed), key)) pieces.push_back(c.id);
-      auto mine = [&](int id) { return std::find(pieces.begin(), pieces.end(), id) != pieces.end(); };
+      auto mine = [&](int id) { return same(key[static_cast<std::size_t>(id)], k); };
       for (const auto& sp : r.specials)
         if (mine(sp.branch) && (sp.kind == core::SpecialKind::fold || sp.kind == core::SpecialKind::jump_up ||
                                 sp.kind == core::SpecialKind::jump_down))
           row.folds.push_back(r.value(sp.row, x));
       for (const core::Row* f : v.exact.rows_of(core::SpecialKind::fold))
-        if (same(branch_key(v.exact, f->branch, fixed), key))
+        if (same(exact_key[static_cast<std::size_t>(f->branch)], k))
           row.exact.push_back(f->values[static_cast<std::size_t>(v.exact.column(x))]);
       std::sort(row.folds.begin(), row.folds.end());
       std::sort(row.exact.begin(), row.exact.end());
@@ -576,10 +575,9 @@ std::vector<HarmonicRow> harmonic_rows(const model::Model& m, const std::vector<
           if (r.columns[c].name.rfind("lift_", 0) == 0) row.lift = std::max(row.lift, p->values[c]);
       }
       if (row.folds.empty())
-        for (int id : pieces) {
-          const std::string& why = r.branches[static_cast<std::size_t>(id)].stop_reason;
-          if (row.note.find(why) == std::string::npos) row.note += (row.note.empty() ? "" : "; ") + why;
-        }
+        for (const auto& c : r.branches)
+          if (mine(c.id) && row.note.find(c.stop_reason) == std::string::npos)
+            row.note += (row.note.empty() ? "" : "; ") + c.stop_reason;
       rows.push_back(row);
     }
   }
