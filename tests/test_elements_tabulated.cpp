@@ -71,6 +71,39 @@ TEST(Tabulated, GravitationalStiffnessIsTheSumOfRollAndContactAngle) {
   std::filesystem::remove(f);
 }
 
+TEST(Tabulated, RollRateIsTheRateOfTheRollBeyondItsLinearPart) {
+  // quantity = roll_rate: (phi'(z) - phi'(0)) z'. Its SIDF is jw (N_phi(A) - phi'(0)); here
+  // phi = 0.01 dr/2, so N_phi = 0.01 lambda(A) with lambda(A) of df-reference.md section 7
+  // (the KinkedProfileConicity rows), and quadrature of the exact law must agree.
+  const std::string f = write_kinked(0.05, 1.0, 0.008, 0.5);
+  auto rr = make("wheelrail", {{"file", f}, {"quantity", "roll_rate"}, {"a", "0.75"}});
+  EXPECT_TRUE(rr->uses_rate());
+  EXPECT_EQ(rr->linear_gain(), 0.0);  // the linear part belongs to the model's matrices
+  const struct { double A, lam; } rows[] = {{0.005, 0.05}, {0.010, 0.1488836367}, {0.016, 0.4214521080}};
+  for (double w : {0.5, 7.0})
+    for (const auto& r : rows) {
+      const cplx n = rr->sidf(r.A, w);
+      EXPECT_NEAR(n.real(), 0.0, 1e-15);
+      EXPECT_NEAR(n.imag(), w * 0.01 * (r.lam - 0.05), 1e-11 * w) << r.A;
+      EXPECT_LE(std::abs(numeric_sidf(*rr, r.A, w) - n), 1e-8 * w) << r.A;  // quadrature of the exact law
+    }
+  // With a bias: against quadrature of the exact law; no mean (the rate of a periodic signal).
+  const BiasSineDF d = rr->didf(0.004, 0.01, 3.0), q = numeric_didf(*rr, 0.004, 0.01, 3.0);
+  EXPECT_NEAR(d.mean, 0.0, 1e-15);
+  EXPECT_NEAR(q.mean, 0.0, 1e-9);
+  EXPECT_TRUE(near_rel_c(d.gain, q.gain, 1e-7));
+  // Gaussian input: a damping E[phi'(z)] - phi'(0) = 0.01 (lambda_gauss(sigma) - 0.05), no stiffness.
+  for (double s : {0.004, 0.01}) {
+    const double lam = 1.0 + (0.05 - 1.0) * std::erf(0.008 / (std::sqrt(2.0) * s));
+    const GaussianDF g = rr->ridf(0.0, s, 0.3), gq = numeric_ridf(*rr, 0.0, s, 0.3);
+    EXPECT_TRUE(near_rel(g.c, 0.01 * (lam - 0.05), 1e-9)) << s;
+    EXPECT_NEAR(g.k, 0.0, 1e-15);
+    EXPECT_TRUE(near_rel(gq.c, g.c, 1e-6)) << s;
+    EXPECT_NEAR(gq.k, 0.0, 1e-9);
+  }
+  std::filesystem::remove(f);
+}
+
 TEST(Tabulated, InterpolationAndExtrapolation) {
   Tabulated lin("t", "tabulated", {0, 1, 3}, {0, 2, 3}, Interp::linear, Extrap::linear, "inline");
   EXPECT_DOUBLE_EQ(lin.force(0.5, 0, nullptr), 1.0);

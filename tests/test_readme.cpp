@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -93,24 +94,35 @@ TEST(Readme, FreightCarTable) {
   EXPECT_TRUE(quoted(format("a vertical line at %.2f ft/s |", v)));
   // After flange contact, along the branch: stable from the flange fold (the nonlinear critical
   // speed) to the next stability change, then the branch folds back at its next fold, is stable
-  // again between the next two stability changes, and folds three more times.
+  // again between the next two stability changes, and folds three more times. A fold's own
+  // change of stability (within 1e-5 ft/s of it) is not listed.
   const int kv = light.column("V");
   const double vc = light.number("nonlinear_critical_speed");
-  std::vector<std::pair<std::string, double>> after;  // specials past the critical fold, in order
+  std::vector<std::pair<std::string, double>> specials;  // along the branch
+  for (const core::Row& r : light.rows)
+    if (r.label == "fold" || r.label == "stability_change") specials.emplace_back(r.label, r.values[kv]);
+  std::vector<std::pair<std::string, double>> after;  // those past the critical fold, in order
   bool past = false;
-  for (const core::Row& r : light.rows) {
-    if (r.label == "fold" && r.values[kv] == vc) past = true;
-    else if (past && (r.label == "fold" || r.label == "stability_change") && std::fabs(r.values[kv] - vc) > 1e-6)
-      after.emplace_back(r.label, r.values[kv]);  // (not the gain of stability at the fold itself)
+  for (std::size_t i = 0; i < specials.size(); ++i) {
+    const auto& [label, V] = specials[i];
+    bool at_fold = false;
+    for (std::size_t j = (i > 0 ? i - 1 : 0); j <= std::min(i + 1, specials.size() - 1); ++j)
+      at_fold = at_fold || (j != i && specials[j].first == "fold" && std::fabs(specials[j].second - V) < 1e-5);
+    if (label == "fold" && V == vc) past = true;
+    else if (past && !(label == "stability_change" && at_fold)) after.emplace_back(label, V);
   }
   ASSERT_GE(after.size(), 7u);
   EXPECT_EQ(after[0].first, "stability_change");
   EXPECT_EQ(after[1].first, "fold");
+  EXPECT_EQ(after[2].first + after[3].first, "stability_changestability_change");
   EXPECT_TRUE(quoted(format("| 144 to 204 ft/s | %.2f to %.2f ft/s", vc, after[0].second)));
   EXPECT_TRUE(quoted(format("folds back at %.2f ft/s, is stable again from %.2f down to %.2f ft/s", after[1].second,
                             after[2].second, after[3].second)));
-  EXPECT_EQ(after[4].first + after[6].first + after[7].first, "foldfoldfold");
-  EXPECT_TRUE(quoted(format("folds at %.2f, %.2f and %.2f ft/s", after[4].second, after[6].second, after[7].second)));
+  std::vector<double> later;  // the folds after that
+  for (std::size_t i = 4; i < after.size(); ++i)
+    if (after[i].first == "fold") later.push_back(after[i].second);
+  ASSERT_EQ(later.size(), 3u);
+  EXPECT_TRUE(quoted(format("folds at %.2f, %.2f and %.2f ft/s", later[0], later[1], later[2])));
   const auto loaded = hunting("freight_car_loaded.ini");
   EXPECT_TRUE(quoted(format("| %.2f ft/s, %.2f Hz |", loaded.number("linear_critical_speed"), loaded.number("linear_frequency"))));
   const auto lf = loaded.rows_of(core::SpecialKind::fold);
@@ -216,13 +228,18 @@ TEST(Readme, FreightCarValidationRows) {
 
 TEST(Readme, FreightCarRandomTable) {
   // Table 7-1 rows: the light car on class 4, 5, 6 alignment at 50 ft/s, with Table 2-3 friction
-  // and with the shipped viscous damping (integrals to 1e-6: the three digits quoted hold).
+  // and with the shipped viscous damping (integrals to 1e-6: the three digits quoted hold); the
+  // car body's acceleration over all frequencies and over 0.5-100 rad/s.
+  struct Row {
+    std::vector<double> acc, band, z1, z2;
+  };
   auto row = [](const std::vector<std::string>& sets, const char* file = "freight_car_light.ini") {
-    std::vector<double> acc, z1, z2;
+    Row out;
     for (const char* cls : {"4", "5", "6"}) {
       std::vector<std::string> s = sets;
       s.push_back(std::string("class=") + cls);
       s.push_back("random.rel_tol=1e-6");
+      s.push_back("rms_band=0.5, 100");
       auto c = analysis::load_case(case_path(file), s);
       c.random->quiet = true;
       const auto r = analysis::random_response(c.model, *c.random);
@@ -232,31 +249,88 @@ TEST(Readme, FreightCarRandomTable) {
           if (c.model.elements[e].element->name() == name) return static_cast<int>(e);
         return -1;
       };
-      acc.push_back(r.stats.rms_qddot(static_cast<int>(std::find(d.begin(), d.end(), "y_C") - d.begin())) / 32.2);  // g
-      z1.push_back(12 * r.stats.rms_input(element("w1_flange")));  // in
-      z2.push_back(12 * r.stats.rms_input(element("w2_flange")));
+      const int yc = static_cast<int>(std::find(d.begin(), d.end(), "y_C") - d.begin());
+      out.acc.push_back(r.stats.rms_qddot(yc) / 32.2);  // g
+      out.band.push_back(r.band->rms_qddot(yc) / 32.2);
+      out.z1.push_back(12 * r.stats.rms_input(element("w1_flange")));  // in
+      out.z2.push_back(12 * r.stats.rms_input(element("w2_flange")));
     }
-    return std::vector<std::vector<double>>{acc, z1, z2};
+    return out;
   };
-  const auto f = row({"friction=1", "viscous=0"}), v = row({});
-  EXPECT_TRUE(quoted(format("`--set friction=1 --set viscous=0`): %.3f, %.3f, %.3f g (class 4", f[0][0], f[0][1], f[0][2])));
-  EXPECT_TRUE(quoted(format("viscous damping as shipped: %.3f, %.3f, %.3f g", v[0][0], v[0][1], v[0][2])));
-  {
-    auto c = analysis::load_case(case_path("freight_car_light.ini"),
-                                 {"friction=1", "viscous=0", "class=4", "random.rel_tol=1e-6", "rms_band=0.5, 100"});
-    c.random->quiet = true;
-    const auto r = analysis::random_response(c.model, *c.random);
-    const auto& d = c.model.dofs();
-    const int yc = static_cast<int>(std::find(d.begin(), d.end(), "y_C") - d.begin());
-    EXPECT_TRUE(quoted(format("`--set rms_band=0.5,100`: %.3f g)", r.band->rms_qddot(yc) / 32.2)));
-  }
-  EXPECT_TRUE(quoted(format("friction %.3f, %.3f, %.3f in; viscous %.3f, %.3f, %.3f in | as above", f[1][0], f[1][1],
-                            f[1][2], v[1][0], v[1][1], v[1][2])));
-  EXPECT_TRUE(quoted(format("ratios, %.2f and %.2f,", f[1][0] / f[1][1], f[1][1] / f[1][2])));
-  EXPECT_TRUE(quoted(format("friction %.3f, %.3f, %.3f in; viscous %.3f, %.3f, %.3f in | the seed's second", f[2][0],
-                            f[2][1], f[2][2], v[2][0], v[2][1], v[2][2])));
+  const Row f = row({"friction=1", "viscous=0"}), v = row({});
+  EXPECT_TRUE(quoted(format("`--set friction=1 --set viscous=0`): %.3f, %.3f, %.3f g over all frequencies, %.3f, %.3f, %.3f g over "
+                            "0.5-100 rad/s (`--set rms_band=0.5,100`)",
+                            f.acc[0], f.acc[1], f.acc[2], f.band[0], f.band[1], f.band[2])));
+  EXPECT_TRUE(quoted(format("viscous damping as shipped: %.3f, %.3f, %.3f g (%.3f, %.3f, %.3f g over 0.5-100 rad/s)", v.acc[0], v.acc[1],
+                            v.acc[2], v.band[0], v.band[1], v.band[2])));
+  EXPECT_TRUE(quoted(format("friction %.3f, %.3f, %.3f in; viscous %.3f, %.3f, %.3f in | as above", f.z1[0], f.z1[1], f.z1[2],
+                            v.z1[0], v.z1[1], v.z1[2])));
+  EXPECT_TRUE(quoted(format("ratios, %.2f and %.2f,", f.z1[0] / f.z1[1], f.z1[1] / f.z1[2])));
+  EXPECT_TRUE(quoted(format("friction %.3f, %.3f, %.3f in; viscous %.3f, %.3f, %.3f in | the seed's second", f.z2[0], f.z2[1],
+                            f.z2[2], v.z2[0], v.z2[1], v.z2[2])));
   // The loaded car with friction (its start with the friction stuck).
-  const auto l = row({"friction=1", "viscous=0"}, "freight_car_loaded.ini");
-  EXPECT_TRUE(quoted(format("| not stated | %.3f, %.3f, %.3f g; Z1 %.3f, %.3f, %.3f in; Z2 %.3f, %.3f, %.3f in |", l[0][0],
-                            l[0][1], l[0][2], l[1][0], l[1][1], l[1][2], l[2][0], l[2][1], l[2][2])));
+  const Row l = row({"friction=1", "viscous=0"}, "freight_car_loaded.ini");
+  EXPECT_TRUE(quoted(format("| not stated | %.3f, %.3f, %.3f g (%.3f, %.3f, %.3f g over 0.5-100 rad/s); Z1 %.3f, %.3f, %.3f in; Z2 %.3f, "
+                            "%.3f, %.3f in |",
+                            l.acc[0], l.acc[1], l.acc[2], l.band[0], l.band[1], l.band[2], l.z1[0], l.z1[1], l.z1[2], l.z2[0],
+                            l.z2[1], l.z2[2])));
+}
+
+TEST(Readme, Chapter5StudyTable) {
+  // The chapter-5 table: `dfcont study cases/study_chapter5.ini`, every point's nonlinear critical
+  // speed as the README rounds it (0.1 ft/s), and every point a locus.
+  namespace fs = std::filesystem;
+  const fs::path out = fs::temp_directory_path() / ("dfcont_readme_ch5_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  std::string err;
+  ASSERT_EQ(test::cli("study " + case_path("study_chapter5.ini") + " --threads 2 --quiet --out " + out.string(), &err), 0) << err;
+  std::map<std::string, std::map<std::string, std::string>> cell;  // [profile, gauge][W]
+  int ok = 0;
+  for (const auto& r : test::csv_rows(out / "study.csv")) {
+    ok += r.at("status") == "ok";
+    const double v = std::stod(r.at("nonlinear_critical_speed"));
+    cell[r.at("profile") + ", " + r.at("gauge") + " in"][r.at("W")] = format("%.1f", v);
+  }
+  EXPECT_EQ(ok, 27);
+  for (const auto& [row, by_w] : cell) {
+    std::string name = row;
+    if (name.rfind("heumann", 0) == 0) name[0] = 'H';
+    EXPECT_TRUE(quoted("| " + name + " | " + by_w.at("15000") + " | " + by_w.at("35000") + " | " + by_w.at("70000") + " |"));
+  }
+  fs::remove_all(out);
+}
+
+TEST(Readme, FreightCarForcedRow) {
+  // Figs. 6-7/6-8 row: the light car's DF response to 0.0133 ft alignment at 50 ft/s: the range of
+  // its jump frequencies and the front truck's smallest response above 10 rad/s (the wheelbase dropout).
+  auto c = analysis::load_forced_case(case_path("freight_car_light.ini"));
+  c.options.quiet = true;
+  const auto r = analysis::trace_forced(c.model, c.options);
+  const auto w = fold_frequencies(r);
+  ASSERT_GE(w.size(), 2u);
+  const int kw = r.column("omega"), ka = r.column("amplitude");
+  double wmin = 0.0, amin = 1e300;
+  for (const core::Row& row : r.rows)
+    if (row.label.empty() && row.values[kw] > 10.0 && row.values[ka] < amin) amin = row.values[ka], wmin = row.values[kw];
+  EXPECT_TRUE(quoted(format("jumps at %.2f-%.2f Hz; the front truck's smallest response above 10 rad/s at %.2f Hz", w.front() / (2 * M_PI),
+                            w.back() / (2 * M_PI), wmin / (2 * M_PI))));
+}
+
+TEST(Readme, FreightCarOnTheStandInProfiles) {
+  // The Fig. 4-5 row's profile-geometry run: the light car with the chapter-5 geometry case
+  // (EN 15302 wheel B on UIC60 1:40) at all four wheelsets.
+  std::vector<std::string> sets;
+  for (const char* w : {"w1", "w2", "w3", "w4"}) {
+    sets.push_back(std::string("wheelset.") + w + ".geometry=geometry_chapter5.ini");
+    sets.push_back(std::string("wheelset.") + w + ".geometry_unit=ft");
+  }
+  auto c = analysis::load_hunting_case(case_path("freight_car_light.ini"), sets);
+  c.options.quiet = true;
+  const auto r = analysis::trace_hunting(c.model, c.options);
+  const double vc = r.number("nonlinear_critical_speed");
+  double A = 0.0;
+  for (const auto& s : test::specials(r, "V", {core::SpecialKind::fold}))
+    if (s.x == vc) A = s.A;
+  EXPECT_TRUE(quoted(format("the linear critical speed is %.2f ft/s at %.2f Hz and the locus folds many times, its lowest fold at %.2f ft/s (A = %.4f ft)",
+                            r.number("linear_critical_speed"), r.number("linear_frequency"), vc, A)));
 }

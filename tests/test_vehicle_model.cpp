@@ -3,6 +3,7 @@
 // C++ wheelset (seed 2-15/2-16), against the inertia coefficients of the seed's freight-car
 // equations 2-26, 2-27, 2-31..2-33, and for every kind of bad input.
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 
 #include "dfcont/analysis/case.hpp"
@@ -102,10 +103,10 @@ TEST(VehicleModel, AnyBaseParameterIsTheContinuationParameter) {
 
 TEST(VehicleModel, FreightCarInertiasAreSeedEquations) {
   // Seed 2-26, 2-27 (truck yaw and warp), 2-31..2-33 (car body) with Table 2-3 (light car),
-  // L_T = 2.83 ft: the inertia coefficients as printed, from the kinematics by virtual work.
+  // L_T = 68/24 ft: the inertia coefficients as printed, from the kinematics by virtual work.
   auto c = analysis::load_hunting_case(case_path("freight_car_light.ini"));
   const auto m = c.model.at(100);
-  const double IW = 448.5, ISF = 77.6, LT = 2.83, MW = 76.6, d = 3.25, MF = 24, IB = 178.6, MC = 1102, MB = 36.1;
+  const double IW = 448.5, ISF = 77.6, LT = 68.0 / 24.0, MW = 76.6, d = 3.25, MF = 24, IB = 178.6, MC = 1102, MB = 36.1;
   const double h2 = 2.99, LC = 16.9, ICY = 2.34e5, ICZ = 1.3e4, IBZ = 178.6;
   auto at = [&](const char* r, const char* s) {
     const auto& n = c.model.dofs();
@@ -132,15 +133,89 @@ TEST(VehicleModel, FreightCarInertiasAreSeedEquations) {
   EXPECT_LE((m.b[lat - e.begin()] - expect).norm(), 1e-14);
 }
 
-TEST(VehicleModel, FreightCarLinearCriticalSpeedNearTheSeed) {
-  // Seed section 4.3 / Figure 4-5 (new wheels, viscous damping): unstable limit cycles on a
-  // vertical line at 144 ft/s, i.e. the linear critical speed, about 12 rad/s. The
-  // reconstruction (L_T chosen, W from the masses) gives 140.2 ft/s at 11.8 rad/s: within 3 %.
+TEST(VehicleModel, FreightCarCreepageCarriesTheWheelsetRollRate) {
+  // Figure 2-21: the lateral creepage is (y_W' + r0 phi_W')/V - psi with phi_W = a1 y_W / a, so
+  // the 1/V parts of C (C1) of a truck are, by the kinematics y_W = y_T +- L_T psi_T (Table 2-3,
+  // light car), as below; the rail inputs enter through y_W - y_R.
   auto c = analysis::load_hunting_case(case_path("freight_car_light.ini"));
-  const auto h = model::linear_hopf(c.model, 20, 400);
+  const double f11 = 1.15e6, f12 = 6750, f22 = 42.1, f33 = 1.262e6, r0 = 1.375, a1 = 0.05, a = 2.48, LT = 68.0 / 24.0;
+  const double roll = 1 + r0 * a1 / a;
+  const auto& n = c.model.dofs();
+  auto idx = [&](const char* s) { return static_cast<std::size_t>(std::find(n.begin(), n.end(), s) - n.begin()); };
+  auto C1 = [&](const char* r, const char* s) { return c.model.C[idx(r)][idx(s)].cinv; };
+  EXPECT_TRUE(test::near_rel(C1("y_TF", "y_TF"), 4 * f11 * roll, 1e-12));
+  EXPECT_TRUE(test::near_rel(C1("psi_TF", "y_TF"), -4 * f12 * roll, 1e-12));
+  EXPECT_TRUE(test::near_rel(C1("psi_WF", "y_TF"), -4 * f12 * roll, 1e-12));
+  EXPECT_TRUE(test::near_rel(C1("psi_TF", "psi_TF"), 4 * f11 * LT * LT * roll + 4 * f33 * a * a + 4 * f22, 1e-12));
+  EXPECT_TRUE(test::near_rel(C1("y_TF", "psi_TF"), 4 * f12, 1e-12));  // the roll parts of the two axles cancel
+  EXPECT_TRUE(test::near_rel(C1("y_TR", "y_TR"), 4 * f11 * roll, 1e-12));
+  // Leading axle's rail input: the roll follows y_W - y_R (the creepage itself is absolute), so
+  // 2 f11 r0 a1 / (a V) y_R1' on the truck's lateral equation.
+  const auto& in = c.model.inputs;
+  const auto r1 = static_cast<std::size_t>(std::find(in.begin(), in.end(), "y_R1") - in.begin());
+  EXPECT_TRUE(test::near_rel(c.model.Bd[idx("y_TF")][r1].cinv, 2 * f11 * r0 * a1 / a, 1e-12));
+  // Off: the creepage of eqs 2-25..2-27.
+  std::vector<std::string> off;
+  for (const char* w : {"w1", "w2", "w3", "w4"}) off.push_back(std::string("wheelset.") + w + ".roll_creepage=false");
+  auto o = analysis::load_hunting_case(case_path("freight_car_light.ini"), off);
+  EXPECT_TRUE(test::near_rel(o.model.C[idx("y_TF")][idx("y_TF")].cinv, 4 * f11, 1e-12));
+  EXPECT_TRUE(test::throws_with([] { (void)analysis::load_case(case_path("freight_car_light.ini"), {"wheelset.w1.roll_creepage=maybe"}); },
+                                {"wheelset.w1.roll_creepage", "'maybe'", "true or false"}));
+}
+
+TEST(VehicleModel, FreightCarLinearCriticalSpeedsOfTheIndependentTranscription) {
+  // Issue 38: an independent transcription of eqs 2-25..2-37 and Figure 2-21 with Table 2-3 and
+  // L_T = 68/24 ft gives the linear critical speed (viscous damping, no flange contact) 145.357
+  // ft/s at 11.933 rad/s (light) and 301.802 ft/s at 24.112 rad/s (loaded); the seed's text has
+  // about 144 ft/s and 12 rad/s for the light car (section 4.3, Figure 4-5).
+  const struct { const char* file; double V, w; } cars[] = {{"freight_car_light.ini", 145.357, 11.933},
+                                                            {"freight_car_loaded.ini", 301.802, 24.112}};
+  for (const auto& car : cars) {
+    auto c = analysis::load_hunting_case(case_path(car.file));
+    const auto h = model::linear_hopf(c.model, 20, 400);
+    ASSERT_TRUE(h.found) << h.why;
+    EXPECT_TRUE(test::near_rel(h.p, car.V, 5e-4)) << car.file << " " << h.p;
+    EXPECT_TRUE(test::near_rel(h.w, car.w, 5e-4)) << car.file << " " << h.w;
+  }
+  // The roll rate alone accounts for 4.90 of the light car's 5.14 ft/s above the old case's
+  // 140.21 (the issue's transcription); the README quotes 4.9.
+  std::vector<std::string> off;
+  for (const char* w : {"w1", "w2", "w3", "w4"}) off.push_back(std::string("wheelset.") + w + ".roll_creepage=false");
+  const auto h = model::linear_hopf(analysis::load_hunting_case(case_path("freight_car_light.ini"), off).model, 20, 400);
   ASSERT_TRUE(h.found) << h.why;
-  EXPECT_TRUE(test::near_rel(h.p, 144.0, 0.03)) << h.p;
-  EXPECT_TRUE(test::near_rel(h.w, 12.0, 0.03)) << h.w;
+  EXPECT_NEAR(145.357 - h.p, 4.90, 0.05) << h.p;
+}
+
+TEST(VehicleModel, TabulatedRollRateOnALinearTableIsTheConicalWheel) {
+  // The roll rate from a geometry table: its linear part phi'(0) enters the matrices and the rest
+  // is an element. On a table that is exactly the conical wheel (dr/2 = lambda y, ddelta = 0,
+  // phi = a1 y / a) the matrices are the conical wheelset's and the element's DF vanishes.
+  const std::string table = ::testing::TempDir() + "/dfcont_linear_geometry.csv";
+  {
+    std::ofstream t(table);
+    t << "y,dr,ddelta,phi\n";
+    for (double y : {-0.05, 0.0, 0.05}) t << y << "," << 2 * 0.05 * y << ",0," << 0.05 * y / 2.5 << "\n";
+  }
+  const std::vector<std::string> body = {"model.type=vehicle", "model.inputs=y_R", "parameters.V=100", "parameters.M_w=90",
+                                         "parameters.I_wz=360", "parameters.f11=3e6", "parameters.f12=2000", "parameters.f33=3e6",
+                                         "parameters.a=2.5", "parameters.r0=1.75", "parameters.W=30000", "parameters.delta0=0",
+                                         "body.w.dofs=y_w, psi_w", "body.w.mass=M_w, I_wz", "wheelset.ax.lateral=y_w",
+                                         "wheelset.ax.yaw=psi_w", "wheelset.ax.rail=y_R", "connection.k.kind=linear",
+                                         "connection.k.z=y_w", "connection.k.k=1e4"};
+  const auto conical = test::model_from_sets(body, {"parameters.lambda=0.05", "parameters.a1=0.05"});
+  const auto tab = test::model_from_sets(body, {"wheelset.ax.geometry=" + table});
+  for (double V : {50.0, 200.0}) {
+    const auto mc = conical.at(V), mt = tab.at(V);
+    EXPECT_LE(rel(mt.C, mc.C), 1e-12) << V;
+    EXPECT_LE(rel(mt.Bd, mc.Bd), 1e-12) << V;
+    EXPECT_GT(rel(mc.C, test::model_from_sets(body, {"parameters.lambda=0.05", "parameters.a1=0.05",
+                                                     "wheelset.ax.roll_creepage=false"}).at(V).C), 1e-3);
+  }
+  const auto rr = std::find_if(tab.elements.begin(), tab.elements.end(),
+                               [](const auto& t) { return t.element->name() == "ax_roll_rate"; });
+  ASSERT_NE(rr, tab.elements.end());
+  EXPECT_LE(std::abs(rr->element->sidf(0.03, 10.0)), 1e-15);
+  std::filesystem::remove(table);
 }
 
 TEST(VehicleModel, BadInputNamesFileKeyAndValue) {
@@ -222,8 +297,8 @@ TEST(VehicleModel, FrictionCarFlangeCycleIsAnOrbitOfTheExactModel) {
   // The stable DF cycle with the front truck on its flange at about 81 ft/s, checked against the
   // exact equations (SUNDIALS, stick-slip and flange events): started on the DF orbit, the
   // simulation settles on a periodic orbit, the front truck's half peak-to-peak within 1 % of the
-  // DF's first-harmonic amplitude (0.1 % measured), the rear truck's within 6 % (-4 %), the
-  // frequency within 4 % (+2.6 %).
+  // DF's first-harmonic amplitude (-0.3 % measured), the rear truck's within 6 % (-3.7 %), the
+  // frequency within 4 % (+2.5 %).
   auto c = analysis::load_case(case_path("freight_car_light_friction.ini"), {"hunting.A_start=0.025"});
   c.hunting->quiet = true;
   const auto r = analysis::trace_hunting(c.model, *c.hunting);
@@ -248,4 +323,65 @@ TEST(VehicleModel, FrictionCarFlangeCycleIsAnOrbitOfTheExactModel) {
   EXPECT_NEAR(s.amplitude[tf], std::abs(X(tf)), 0.01 * std::abs(X(tf)));
   EXPECT_NEAR(s.amplitude[tr], std::abs(X(tr)), 0.06 * std::abs(X(tr)));
   EXPECT_NEAR(s.frequency, w, 0.04 * w);
+}
+
+TEST(VehicleModel, HollowTreadWithoutALinearModeHuntsOnItsFlange) {
+  // The chapter-5 study's worn wheel (EN 15302 wheel I) at the wide gauge, 35000 lb (Table 5-2):
+  // its rolling-radius slope is negative at the centre, so the linear model has no oscillatory
+  // mode and no linear critical speed (the start failed with that before); the start takes the
+  // quasi-linear mode at the start amplitude, and the locus lies at large amplitude (above 0.04
+  // ft, where the tread's conicity has turned positive; flange contact at 0.0666 ft). (Started on
+  // the DF cycle that Table 4-1 calls stable at 190.8 ft/s, the exact equations leave it and grow
+  // past the contact table: README, chapter 5.)
+  auto c = analysis::load_case(case_path("wheelset_chapter5.ini"),
+                               {"wheelset.W=35000", "wheelset.a=2.395833", "wheelset.f11=2.636e6", "wheelset.f33=3.182e6",
+                                "wheelset.geometry_set=wheel.profile=data/profiles/en15302_wheel_I.csv; track.gauge=1460.5",
+                                "hunting.A_max=0.077667", "hunting.A_start=0.0621, 0.0660"});
+  c.hunting->quiet = true;
+  const auto r = analysis::trace_hunting(c.model, *c.hunting);
+  EXPECT_FALSE(r.result("linear_critical_speed")->value.has_value());
+  ASSERT_FALSE(r.points().empty());
+  const problems::LimitCycle lc(c.model, c.hunting->ref_dof);
+  for (const auto* p : r.points()) EXPECT_GT(p->x(lc.iA()), 0.04);
+  const double vc = r.number("nonlinear_critical_speed");
+  EXPECT_GT(vc, 20.0);
+  EXPECT_LT(vc, 1000.0);
+}
+
+TEST(VehicleModel, ACriticalSpeedAboveTheLinearOneSaysWhyAndFrictionHoldsSmallMotions) {
+  // The chapter-5 wheelset as the study had it before its table covered the wide gauge's flange
+  // (new wheel, 57.5 in, 35000 lb, a +-12 mm table and A_max = 0.036 ft, below flange contact at
+  // 20.3 mm): its lowest limit cycle lies above the linear critical speed, and the result says
+  // why. The exact equations (SUNDIALS) confirm it: between the two speeds, where the friction-
+  // free linear model is unstable, a start moving at 0.003 ft times the linear frequency
+  // laterally and yawed by 1 mrad comes to rest, the lateral friction (5200 lb) holding it.
+  auto c = analysis::load_case(case_path("wheelset_chapter5.ini"),
+                               {"wheelset.geometry_set=track.gauge=1460.5; table.y_min=-12; table.y_max=12; table.points=241",
+                                "wheelset.a=2.395833"});
+  c.hunting->quiet = true;
+  const auto r = analysis::trace_hunting(c.model, *c.hunting);
+  const double lin = r.number("linear_critical_speed"), vc = r.number("nonlinear_critical_speed");
+  ASSERT_GT(vc, lin + 50.0);
+  EXPECT_NE(r.result("nonlinear_critical_speed")->note.find("friction holds small motions"), std::string::npos)
+      << r.result("nonlinear_critical_speed")->note;
+  model::Model m = c.model;
+  m.set_parameter_value(0.5 * (lin + vc));
+  simulation::HybridOde ode(m, c.sim.ode);
+  simulation::SteadyOptions so;
+  const double w = 2 * M_PI * r.number("linear_frequency");
+  so.period = 2 * M_PI / w;
+  so.max_periods = 100;
+  model::VectorXcd X = model::VectorXcd::Zero(m.n());
+  X(0) = model::cplx(0.0, 0.003);  // y = 0, y' = 0.003 w
+  X(1) = 0.001;              // psi
+  const auto s = simulation::run_to_steady(ode, 0.0, ode.harmonic_state(X, w, 0.0), so);
+  EXPECT_EQ(s.outcome, "decays") << 0.5 * (lin + vc) << " " << s.amplitude[0];
+  // Without the friction the same start does not come to rest (the linear model is unstable there).
+  auto free = analysis::load_case(case_path("wheelset_chapter5.ini"),
+                                  {"wheelset.geometry_set=track.gauge=1460.5; table.y_min=-12; table.y_max=12; table.points=241",
+                                   "wheelset.a=2.395833", "wheelset.F0y=0"});
+  model::Model mf = free.model;
+  mf.set_parameter_value(0.5 * (lin + vc));
+  simulation::HybridOde odef(mf, free.sim.ode);
+  EXPECT_NE(simulation::run_to_steady(odef, 0.0, odef.harmonic_state(X, w, 0.0), so).outcome, "decays");
 }

@@ -61,6 +61,31 @@ model::VectorXcd linear_mode(const model::Model& m, double p, double* w) {
   return es.eigenvectors().col(best).head(m.n());
 }
 
+// Least damped oscillatory mode of the quasi-linear model with the reference DOF at amplitude A,
+// the gains taken from the mode itself (a few fixed-point passes): the start guess where the
+// linear model has no oscillatory mode (a hollow tread, negative conicity at the centre, whose
+// wheelset oscillates only once the flange is reached).
+std::optional<model::VectorXcd> quasi_linear_mode(const LimitCycle& lc, double p, double A, double* w) {
+  const model::Matrices& mats = lc.matrices(p);
+  const int r = lc.ref();
+  model::VectorXcd X = model::VectorXcd::Zero(lc.model().n());
+  X(r) = A;
+  double wk = mats.M(r, r) > 0.0 && mats.K(r, r) > 0.0 ? std::sqrt(mats.K(r, r) / mats.M(r, r)) : 1.0;
+  for (int it = 0; it < 20; ++it) {
+    Eigen::EigenSolver<Eigen::MatrixXd> es(model::state_matrix(mats, wk, lc.gains(mats, X, wk)));
+    int best = -1;
+    for (int i = 0; i < es.eigenvalues().size(); ++i)
+      if (es.eigenvalues()(i).imag() > 0 && (best < 0 || es.eigenvalues()(i).real() > es.eigenvalues()(best).real()))
+        best = i;
+    if (best < 0 || std::abs(es.eigenvectors()(r, best)) == 0.0) return std::nullopt;
+    const model::VectorXcd v = es.eigenvectors().col(best).head(lc.model().n());
+    X = v * (A / v(r));
+    wk = es.eigenvalues()(best).imag();
+  }
+  *w = wk;
+  return X;
+}
+
 // A record with the locus columns and the hunting headline results.
 core::BranchRecord hunting_record(const model::Model& m, const LimitCycle& lc, const HuntingOptions& o) {
   core::BranchRecord r = core::make_record(lc, "hunting", m.name(), m.units(), "branch", "locus", o.steps.tol);
@@ -79,7 +104,20 @@ void set_nonlinear_critical(core::BranchRecord& r, const model::Model& m, const 
   const std::vector<double> p = r.values(m.parameter(), true);
   std::optional<double> lo;
   for (double v : p) lo = lo ? std::min(*lo, v) : v;
-  r.set("nonlinear_critical_speed", lo, unit, lo ? "" : "no limit cycle found");
+  std::string note = lo ? "" : "no limit cycle found";
+  // Above the linear one: no cycle was found at the small amplitudes, where the linear model
+  // would hold if nothing held the motion; friction does (its DF damping grows as 1/A), so the
+  // linear critical speed is not the small-amplitude limit.
+  const core::Scalar* lin = r.result("linear_critical_speed");
+  if (lo && lin && lin->value && *lo > *lin->value) {
+    bool friction = false;
+    for (const auto& e : m.elements) friction = friction || e.element->coulomb_level() > 0.0;
+    note = "above the linear critical speed (" + fmt(*lin->value, unit) + "): no limit cycle at the smallest amplitudes tried" +
+           (friction ? "; friction holds small motions (its describing function's damping grows as 1/A), so the "
+                       "friction-free linear model is not their limit"
+                     : "; a branch at smaller amplitude may have been missed (try smaller A_start)");
+  }
+  r.set("nonlinear_critical_speed", lo, unit, note);
 }
 
 // Folds and stability changes located, parameter and amplitude bounded (unknowns ip and iA).
@@ -237,7 +275,14 @@ core::BranchRecord trace_hunting(const model::Model& m, const HuntingOptions& o)
   }
   const double p_guess = hopf.value ? *hopf.value : 0.5 * (o.p_min + o.p_max);
   double w_guess = 0.0;
-  const model::VectorXcd X_guess = linear_mode(m, p_guess, &w_guess);
+  std::optional<model::VectorXcd> linear;  // the linear mode; without one, each start takes the quasi-linear one
+  std::string no_linear_mode;
+  try {
+    linear = linear_mode(m, p_guess, &w_guess);
+  } catch (const Error& e) {
+    if (o.p_start > 0.0) throw;
+    no_linear_mode = e.what();
+  }
   const problems::Table41 st(lc, o.xi);
   const core::Options co = core_options(o, lc.ip(), lc.iA(), st, m.parameter());
   if (o.start) {
@@ -258,6 +303,18 @@ core::BranchRecord trace_hunting(const model::Model& m, const HuntingOptions& o)
     } else {
       // Newton straight from the linear mode at the Hopf point is cheap when it works (a loose
       // eigen-method solve costs ~100 eigenvalue problems); the seed's method is the fallback.
+      model::VectorXcd X_guess;
+      if (linear) {
+        X_guess = *linear;
+      } else if (auto q = quasi_linear_mode(lc, p_guess, A0, &w_guess)) {
+        X_guess = *q;
+      } else {
+        core::Branch none;
+        none.stop_reason = "no limit cycle found at A = " + fmt(A0) + ": " + no_linear_mode +
+                           ", nor the quasi-linear model at that amplitude";
+        core::append_branch(r, lc, none, "from A = " + fmt(A0, m.dof_unit(o.ref_dof)));
+        continue;
+      }
       const VectorXd guess = lc.pack(X_guess * (A0 / std::abs(X_guess(o.ref_dof))), w_guess, p_guess);
       lc.set_reference(guess);
       core::Options no = o.steps;

@@ -137,6 +137,7 @@ const std::map<std::string, Doc>& docs() {
       {"wheelset.speed", {"{p}", "forward speed (default V)"}},
       {"wheelset.flange_K", {"force/length", "flange stiffness"}},
       {"wheelset.flange_delta", {"length", "flange clearance"}},
+      {"wheelset.roll_creepage", {"-", "true (default): the roll rate r0 phi' in the lateral creepage (Figure 2-21); false: eqs 2-15/2-16"}},
       {"wheelset.geometry", {"-", "wheel/rail geometry table (instead of lambda, a1, Delta1)"}},
       {"wheelset.interp", {"-", "interpolation of the geometry table"}},
       {"wheelset.geometry_unit", {"-", "length unit of the table when 'geometry' names a geometry case (.ini)"}},

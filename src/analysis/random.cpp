@@ -375,6 +375,8 @@ core::BranchRecord random_record(const model::Model& m, const RandomOptions& o, 
     r.set(tag + "_converged", s.converged ? 1.0 : 0.0, "", s.why);
     r.set(tag + "_held", static_cast<double>(s.held.size()), "", held_note(res, s, tag == "frequency_domain"));
     r.set(tag + "_iterations", s.iterations);
+    if (s.substitution_from >= 0)
+      r.set(tag + "_substitution_from", s.substitution_from, "", "Newton stalled: substitution from this iteration on");
     r.set(tag + "_residual", s.residual);
     for (std::size_t i = 0; i < res.unknowns.size() && i < static_cast<std::size_t>(s.sigma.size()); ++i)
       r.set(tag + "_" + identifier(res.unknowns[i].label), s.sigma(static_cast<int>(i)), sigma_unit(m, res.unknowns[i]));

@@ -466,6 +466,17 @@ MonteCarlo monte_carlo(const model::Model& m, const RandomOptions& o, const Rand
   double lag = 0.0;
   const model::Matrices mats = m.at(m.parameter_value());
   if (mats.lag.size()) lag = mats.lag.maxCoeff();
+  // A delayed input's knots fall between the path's own: their offsets within a step, where the
+  // integration stops too (a rate input, Bd u', jumps there).
+  std::vector<double> offsets;
+  for (Eigen::Index k = 0; k < mats.lag.size(); ++k)
+    if (const double off = std::fmod(mats.lag(k), step); off > 1e-9 * step && off < step * (1.0 - 1e-9)) offsets.push_back(off);
+  // The path's rate enters the vector field itself (Bd u', or an element's gd.u'): it jumps at
+  // every knot, and the integration restarts there.
+  bool rate_input = mats.Bd.size() > 0 && !mats.Bd.isZero(0.0);
+  for (const auto& gd : mats.gd) rate_input = rate_input || (gd.size() > 0 && !gd.isZero(0.0));
+  std::sort(offsets.begin(), offsets.end());
+  offsets.erase(std::unique(offsets.begin(), offsets.end()), offsets.end());
   Eigen::MatrixXd ms(samples, nq);  // mean square of each quantity on each path
   io::Progress mc_bar("monte carlo: path", samples, s.quiet, 0.0);
   for (int k = 0; k < samples; ++k) {
@@ -483,11 +494,19 @@ MonteCarlo monte_carlo(const model::Model& m, const RandomOptions& o, const Rand
     simulation::Integrator in(ode, 0.0, ode.initial_state(Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n)), io);
     const long knots_transient = std::lround((lag + transient) / step), every = std::lround(dt_out / step);
     const long knots = knots_transient + std::lround(duration / step);
-    for (long i = 1; i <= knots_transient; ++i) in.advance(static_cast<double>(i) * step, true);
+    auto stop = [&](double t) {
+      in.advance(t, true);
+      if (rate_input) in.restart();
+    };
+    auto to_knot = [&](long i) {  // from knot i - 1 to knot i, through the delayed inputs' knots
+      for (double off : offsets) stop(static_cast<double>(i - 1) * step + off);
+      stop(static_cast<double>(i) * step);
+    };
+    for (long i = 1; i <= knots_transient; ++i) to_knot(i);
     Eigen::VectorXd acc = Eigen::VectorXd::Zero(nq);
     long count = 0;
     for (long i = knots_transient + 1; i <= knots; ++i) {
-      in.advance(static_cast<double>(i) * step, true);
+      to_knot(i);
       if ((i - knots_transient) % every != 0) continue;
       ++count;
       for (int j = 0; j < n; ++j) acc(j) += in.y()[static_cast<std::size_t>(j)] * in.y()[static_cast<std::size_t>(j)];

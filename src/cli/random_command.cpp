@@ -41,8 +41,13 @@ int run_random(const std::vector<std::string>& args) {
     io::write_record(b, a->out_dir, prov);
     std::cout << "wrote " << a->out_dir << "/sweep.csv, sweep.json and sweep.svg (" << b.rows.size() << " rows)\n";
   }
-  std::cout << "wrote " << a->out_dir << "/summary.json, psd.csv and psd.svg (" << r.frequency.iterations
-            << (c.random->substitution ? " substitution" : " Newton") << " iterations)\n";
+  const auto& fd = r.frequency;
+  std::cout << "wrote " << a->out_dir << "/summary.json, psd.csv and psd.svg (";
+  if (fd.substitution_from >= 0)
+    std::cout << fd.substitution_from << " Newton iterations, then " << fd.iterations - fd.substitution_from
+              << " of substitution: Newton stalled)\n";
+  else
+    std::cout << fd.iterations << (c.random->substitution ? " substitution" : " Newton") << " iterations)\n";
   if (r.lyapunov_run && !r.lyapunov.converged) {
     std::cerr << "dfcont random: the Lyapunov solver did not converge (" << r.lyapunov.why
               << "); the frequency-domain results are written, the cross-check is missing\n";

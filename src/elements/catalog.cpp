@@ -88,12 +88,15 @@ ElementPtr make_wheelrail(const std::string& name, const Params& p) {
     else if (q == "roll_coefficient") f[i] = t.column("dr")[i] / (2.0 * a);  // DF = lambda/a (seed Lambda)
     else if (q == "contact_angle") f[i] = a * t.column("ddelta")[i] / 2.0;   // DF = Delta_1(A), 3-16
     else if (q == "roll") f[i] = a * t.column("phi")[i];                     // DF = a_1(A), 3-17
+    else if (q == "roll_rate") f[i] = t.column("phi")[i];                   // its rate, below
     else if (q == "gravitational") f[i] = W * (t.column("phi")[i] + t.column("ddelta")[i] / 2.0);  // DF = K_g, 3-19
     else
-      p.fail("quantity", "must be conicity, roll_coefficient, contact_angle, roll or gravitational");
+      p.fail("quantity", "must be conicity, roll_coefficient, contact_angle, roll, roll_rate or gravitational");
   }
-  return std::make_shared<Tabulated>(name, "wheelrail", y, f, parse_interp(p.owner(), p.text("interp")),
-                                     parse_extrap(p.owner(), p.text("extrapolation")), t.source);
+  auto law = std::make_shared<Tabulated>(name, "wheelrail", y, f, parse_interp(p.owner(), p.text("interp")),
+                                         parse_extrap(p.owner(), p.text("extrapolation")), t.source);
+  if (q == "roll_rate") return std::make_shared<TabulatedRate>(name, "wheelrail", std::move(law));
+  return law;
 }
 
 std::vector<ElementInfo> build_catalog() {
@@ -181,6 +184,7 @@ std::vector<ElementInfo> build_catalog() {
                 {"set", "", "overrides of a geometry case, KEY=VALUE separated by ';' (track.gauge=1422.4)", D::text},
                 {"quantity", "conicity",
                  "conicity (dr/2) | roll_coefficient (dr/2a) | contact_angle (a ddelta/2) | roll (a phi) | "
+                 "roll_rate ((phi'(z) - phi'(0)) z', the roll rate beyond its linear part) | "
                  "gravitational (W (phi + ddelta/2))",
                  D::text},
                 {"a", "2.5", "half the lateral distance between contact points", D::positive},

@@ -136,4 +136,31 @@ double Tabulated::slope(double z) const {
           (3 * t2 - 2 * t) * h * d_[i + 1]) / h;
 }
 
+TabulatedRate::TabulatedRate(std::string name, std::string kind, std::shared_ptr<const Tabulated> law)
+    : Element(std::move(name)), kind_(std::move(kind)), law_(std::move(law)), slope0_(law_->linear_gain()) {}
+
+double TabulatedRate::force(double z, double zdot, const double*) const { return (law_->slope(z) - slope0_) * zdot; }
+
+cplx TabulatedRate::sidf(double A, double w) const {
+  check_sine(0.0, A, w);
+  return cplx(0.0, w * (law_->sidf(A, w).real() - slope0_));
+}
+
+cplx TabulatedRate::sidf_dA(double A, double w) const { return cplx(0.0, w * law_->sidf_dA(A, w).real()); }
+
+cplx TabulatedRate::sidf_dw(double A, double w) const {
+  check_sine(0.0, A, w);
+  return cplx(0.0, law_->sidf(A, w).real() - slope0_);
+}
+
+BiasSineDF TabulatedRate::didf(double B, double A, double w) const {
+  check_sine(B, A, w);
+  return {0.0, cplx(0.0, w * (law_->didf(B, A, w).gain.real() - slope0_))};
+}
+
+GaussianDF TabulatedRate::ridf(double m, double sigma, double sigma_dot) const {
+  check_gauss(m, sigma, sigma_dot);
+  return {0.0, 0.0, law_->ridf(m, sigma, sigma_dot).k - slope0_};
+}
+
 }  // namespace dfcont::elements

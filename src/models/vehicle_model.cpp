@@ -46,6 +46,7 @@ struct Connection {
 };
 struct Wheelset {
   std::string name, geometry, interp, geometry_unit;
+  bool roll_creepage = true;  // the roll rate in the lateral creepage (Figure 2-21)
   ExprPtr lateral, yaw, rail, speed, f11, f12, f22, f33, a, r0, W, delta0, lambda, a1, Delta1, flange_K, flange_delta;
 };
 
@@ -110,6 +111,7 @@ class Definition {
   void read_wheelset(io::CaseConfig& cfg, const std::string& section);
   void add_connection(Snapshot& S, const Connection& c);
   void add_wheelset(Snapshot& S, const Wheelset& w);
+  double roll_slope(const std::string& wheelset, const std::map<std::string, std::string>& params);
 
   KeyLocator keys_;
   SymbolTable table_;
@@ -120,6 +122,7 @@ class Definition {
   std::vector<Connection> connections_;
   std::vector<Wheelset> wheelsets_;
   std::vector<ExprPtr> lags_;
+  std::map<std::map<std::string, std::string>, double> roll_slopes_;  // phi'(0) per table set-up
   std::mutex mutex_;  // the compiled expressions share one symbol table
 };
 
@@ -267,6 +270,11 @@ void Definition::read_wheelset(io::CaseConfig& cfg, const std::string& section) 
     w.a1 = optional_expr(sec, "a1");
     w.Delta1 = optional_expr(sec, "Delta1");
   }
+  if (auto r = sec.take("roll_creepage")) {
+    if (*r == "true" || *r == "yes" || *r == "on" || *r == "1") w.roll_creepage = true;
+    else if (*r == "false" || *r == "no" || *r == "off" || *r == "0") w.roll_creepage = false;
+    else throw Error(sec.where("roll_creepage") + " = '" + io::shown(*r) + "' must be true or false");
+  }
   w.flange_K = optional_expr(sec, "flange_K");
   w.flange_delta = optional_expr(sec, "flange_delta");
   if (!w.flange_K != !w.flange_delta)
@@ -333,11 +341,16 @@ void Definition::add_wheelset(Snapshot& S, const Wheelset& w) {
   S.K += (-2 * f11) * cy * cp.transpose() + (2 * f12) * cp * cp.transpose() + (-W * delta0 * a) * cp * cp.transpose();
   const VectorXd zero_d = VectorXd::Zero(cy.size());
   const VectorXd minus_gr = -gr, zero_g = VectorXd::Zero(ni);
+  // The wheelset's roll phi(y - y_R) moves the contact: lateral creepage (y' + r0 phi')/V - psi
+  // (Figure 2-21; eqs 2-15/2-16 and 2-34 leave r0 phi' out). Its forces: lateral 2 f11 r0 phi'/V,
+  // yaw -2 f12 r0 phi'/V.
+  const VectorXd roll_b = (2 * r0 / V) * (f11 * cy - f12 * cp);
   if (w.geometry.empty()) {
     const double kg = W * (value_or(w.Delta1, 0.0) + value_or(w.a1, 0.0)) / a;  // gravitational stiffness
     const double kc = 2 * f33 * a * w.lambda->value() / r0;                   // conicity through f33
     add_linear(S, cy, kg, 0.0, cy, zero_d, minus_gr, zero_g);
     add_linear(S, cp, kc, 0.0, cy, zero_d, minus_gr, zero_g);
+    if (w.roll_creepage) add_linear(S, roll_b, 0.0, value_or(w.a1, 0.0) / a, cy, zero_d, minus_gr, zero_g);  // phi = a1 y/a
   } else {
     const std::map<std::string, std::string> common = {{"file", w.geometry}, {"a", fmt(a)}, {"W", fmt(W)},
                                                        {"interp", w.interp}, {"extrapolation", "linear"},
@@ -345,11 +358,32 @@ void Definition::add_wheelset(Snapshot& S, const Wheelset& w) {
     auto with = [&](const char* q) { auto c = common; c["quantity"] = q; return c; };
     S.elements.push_back({"wheelrail", w.name + "_gravitational", with("gravitational"), cy, zero_d, cy, minus_gr, zero_g});
     S.elements.push_back({"wheelrail", w.name + "_conicity", with("conicity"), cy, zero_d, (2 * f33 * a / r0) * cp, minus_gr, zero_g});
+    if (w.roll_creepage) {
+      // The table's roll: its linear part phi'(0) in the matrices, the rest an element.
+      const auto params = with("roll_rate");
+      add_linear(S, roll_b, 0.0, roll_slope(w.name, common), cy, zero_d, minus_gr, zero_g);
+      S.elements.push_back({"wheelrail", w.name + "_roll_rate", params, cy, zero_d, roll_b, minus_gr, zero_g});
+    }
   }
   if (w.flange_K)
     S.elements.push_back({"deadband", w.name + "_flange",
                           {{"K", fmt(w.flange_K->value())}, {"delta", fmt(w.flange_delta->value())}},
                           cy, zero_d, cy, minus_gr, zero_g});
+}
+
+// phi'(0) of a wheelset's roll table (read once per table set-up: assembly runs five times a build).
+double Definition::roll_slope(const std::string& wheelset, const std::map<std::string, std::string>& params) {
+  auto it = roll_slopes_.find(params);
+  if (it != roll_slopes_.end()) return it->second;
+  elements::ElementPtr e;
+  try {
+    auto roll = params;
+    roll["quantity"] = "roll";  // a phi
+    e = elements::make_element("wheelrail", wheelset + "_roll", roll);
+  } catch (const Error& err) {
+    throw Error(keys_.where_section("wheelset." + wheelset) + ": " + err.what());
+  }
+  return roll_slopes_.emplace(params, e->linear_gain() / std::stod(params.at("a"))).first->second;  // a phi'(0) / a
 }
 
 Snapshot Definition::assemble(const core::ParameterSet& values) {

@@ -364,6 +364,12 @@ RandomResponse::Solution RandomResponse::solve(bool freq, bool substitution, dou
       if (!held[static_cast<std::size_t>(i)] && std::isfinite(f0(i))) x(i) += f0(i);
   }
   VectorXd f = hold(x);
+  // Newton that stalls (the residual not halved in kStall iterations: a friction element on the
+  // edge of sticking, where the map is nearly neutral in its sigma and not smooth) hands over to
+  // substitution, which contracts there; its iterations are each one evaluation, not one per
+  // unknown, so it is given kSubstitution times Newton's budget.
+  constexpr int kStall = 8, kSubstitution = 10;
+  std::vector<double> history;
   for (r.iterations = 0; r.iterations < max_iter; ++r.iterations) {
     for (int i = 0; i < k; ++i)  // a held sigma that now yields more than its floor is free again
       if (held[static_cast<std::size_t>(i)] && f(i) > 0.0) held[static_cast<std::size_t>(i)] = false;
@@ -376,6 +382,12 @@ RandomResponse::Solution RandomResponse::solve(bool freq, bool substitution, dou
     if (r.residual < tol) {
       r.converged = true;
       break;
+    }
+    history.push_back(r.residual);
+    if (!substitution && history.size() > kStall && !(r.residual < 0.5 * history[history.size() - 1 - kStall])) {
+      substitution = true;
+      r.substitution_from = r.iterations;
+      max_iter = r.iterations + kSubstitution * max_iter;
     }
     if (substitution) {
       x += f.cwiseMax(floor - x);  // the seed's scheme: assume what was computed

@@ -319,6 +319,15 @@ void Integrator::advance(double t_out, bool stop_exactly) {
   }
   sens_stale_ = impl_->yS != nullptr;
 }
+void Integrator::restart() {
+  for (int i = 0; i < ode_.size(); ++i) N_VGetArrayPointer(impl_->y)[i] = y_[static_cast<std::size_t>(i)];
+  if (CVodeReInit(impl_->mem, t_, impl_->y) < 0) throw Error("CVODES: reinitialisation failed");
+  if (impl_->yS) {
+    read_sensitivities();
+    if (CVodeSensReInit(impl_->mem, CV_STAGGERED, impl_->yS) < 0) throw Error("CVODES: sensitivity reinitialisation failed");
+  }
+}
+
 void Integrator::stop_at(double t) {
   if (CVodeSetStopTime(impl_->mem, t) < 0) throw Error("CVODES: CVodeSetStopTime failed");
   stop_ = t, has_stop_ = true;

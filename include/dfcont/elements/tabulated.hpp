@@ -3,6 +3,7 @@
 // cubic (Fritsch-Carlson PCHIP) interpolation, and a declared extrapolation.
 // With linear interpolation its SIDF is closed form (exact for the piecewise-linear law);
 // the other DFs, and PCHIP tables, come from the numeric path split at the knots.
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,34 @@ class Tabulated : public Element {
   std::vector<double> x_, f_, d_;  // knots, values, knot derivatives
   Interp interp_;
   Extrap extrap_;
+};
+
+// The rate of a tabulated law beyond its small-amplitude part: (f'(z) - f'(0)) zdot, i.e.
+// d/dt f(z) less the linear damping f'(0) zdot that a model carries in its matrices (a wheelset's
+// roll rate from the contact table's roll, whose linear part the linear model needs). Its DFs
+// follow from those of f: the first harmonic of d/dt f(z(t)) is the rate of f's first harmonic,
+// whose cosine part vanishes for z = B + A sin(wt), so N = jw (N_f - f'(0)); for Gaussian z it
+// acts as the damping E[f'(z)] - f'(0) = k_f - f'(0) (Stein's lemma).
+class TabulatedRate : public Element {
+ public:
+  TabulatedRate(std::string name, std::string kind, std::shared_ptr<const Tabulated> law);
+  std::string kind() const override { return kind_; }
+  bool uses_rate() const override { return true; }
+  double force(double z, double zdot, const double* s) const override;
+  std::vector<double> kinks() const override { return law_->kinks(); }
+  double linear_gain() const override { return 0.0; }
+  bool closed_form() const override { return law_->closed_form(); }
+  cplx sidf(double A, double w) const override;
+  cplx sidf_dA(double A, double w) const override;
+  cplx sidf_dw(double A, double w) const override;
+  BiasSineDF didf(double B, double A, double w) const override;
+  GaussianDF ridf(double m, double sigma, double sigma_dot) const override;
+  double slope0() const { return slope0_; }
+
+ private:
+  std::string kind_;
+  std::shared_ptr<const Tabulated> law_;
+  double slope0_;
 };
 
 }  // namespace dfcont::elements

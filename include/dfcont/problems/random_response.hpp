@@ -68,6 +68,7 @@ class RandomResponse {
     double residual = 0.0;  // max |log(computed / assumed)|
     std::string why;
     std::vector<int> held;  // unknowns held at their floor: a friction element that stays stuck
+    int substitution_from = -1;  // Newton stalled: substitution from this iteration on
   };
   // The floor of a held sigma, as a fraction of its start value. The state-space covariance holds
   // higher: a stuck link's relative variance is a difference of absolute ones, lost to cancellation

@@ -45,6 +45,9 @@ class Integrator {
   void advance(double t_out, bool stop_exactly = false);
   // CVODES does not step past t (set before integrating towards it).
   void stop_at(double t);
+  // Starts the method afresh at t() (order 1, history dropped): after a stop where the vector
+  // field itself jumps (an input rate Bd u' of a sampled path), the old history would fight it.
+  void restart();
   double t() const { return t_; }
   const std::vector<double>& y() const { return y_; }
   long events() const { return events_; }
