@@ -97,13 +97,18 @@ if(DFCONT_MPI)
   target_link_libraries(dfcont PUBLIC ${MPI_CXX_LIBRARIES})
 endif()
 
-# The commit the build was configured from, for the provenance of every summary.json.
-execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} rev-parse --short HEAD OUTPUT_VARIABLE DFCONT_COMMIT
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE git_rc)
-if(NOT git_rc EQUAL 0 OR DFCONT_COMMIT STREQUAL "")
-  set(DFCONT_COMMIT "unknown")
-endif()
-set_source_files_properties(src/io/provenance.cpp PROPERTIES COMPILE_DEFINITIONS DFCONT_COMMIT="${DFCONT_COMMIT}")
+# The commit of the build, for the provenance of every summary.json: one generated source that
+# every build rewrites only when HEAD moved (cmake/commit.cmake), so provenance is current after a
+# commit without a reconfigure and a commit recompiles that one file (a compile definition would
+# sit in the target's flags, on which every object depends).
+set(DFCONT_COMMIT_SOURCE ${PROJECT_BINARY_DIR}/generated/build_commit.cpp)
+add_custom_target(dfcont_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${DFCONT_COMMIT_SOURCE}
+    -P ${PROJECT_SOURCE_DIR}/cmake/commit.cmake
+  BYPRODUCTS ${DFCONT_COMMIT_SOURCE}
+  COMMENT "dfcont: build commit" VERBATIM)
+target_sources(dfcont PRIVATE ${DFCONT_COMMIT_SOURCE})
+add_dependencies(dfcont dfcont_commit)
 
 add_executable(dfcont_cli src/cli/main.cpp)
 set_target_properties(dfcont_cli PROPERTIES OUTPUT_NAME dfcont)

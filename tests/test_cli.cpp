@@ -296,6 +296,14 @@ TEST(Cli, ProvenanceNamesCommandLineCaseHashAndCommit) {
   auto hash = [](const std::string& s) { const auto i = s.find("\"case_fnv1a64\": \""); return s.substr(i + 17, 16); };
   EXPECT_NE(hash(a), hash(b));
   EXPECT_EQ(hash(a).find_first_not_of("0123456789abcdef"), std::string::npos);
+  // The commit is the checkout's HEAD at build time (cmake/commit.cmake rewrites it at every
+  // build, no reconfigure needed): in a git checkout built after its last commit, git's own answer.
+  const fs::path head = out / "head.txt";
+  if (std::system(("git -C " + std::string(DFCONT_SOURCE_DIR) + " rev-parse --short HEAD > " + head.string() + " 2>/dev/null").c_str()) == 0) {
+    std::string commit = text(head);
+    while (!commit.empty() && (commit.back() == '\n' || commit.back() == '\r')) commit.pop_back();
+    if (!commit.empty()) EXPECT_NE(a.find("\"build_commit\": \"" + commit + "\""), std::string::npos) << commit;
+  }
   fs::remove_all(out);
 }
 

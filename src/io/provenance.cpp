@@ -9,7 +9,7 @@
 
 namespace dfcont::io {
 
-std::string build_commit() { return DFCONT_COMMIT; }
+// build_commit() is generated at build time (cmake/commit.cmake).
 
 std::string fnv1a64(const std::string& bytes) {
   std::uint64_t h = 1469598103934665603ull;
