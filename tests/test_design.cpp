@@ -215,4 +215,14 @@ TEST(Design, CliBadConstraintLeavesNoOutputDirectory) {
             2);
   EXPECT_NE(err.find("freq <= 3"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(out));
+  // Infinite or NaN at the start design (issue 42: a segfault, rc 139): refused, naming it.
+  for (const char* c : {"K_y / 0 <= 1", "sqrt(-K_y) <= 1"}) {
+    EXPECT_EQ(test::cli("optimize " + std::string(DFCONT_SOURCE_DIR) + "/cases/wheelset_deadband.ini --constraint '" + c +
+                            "' --quiet --out " + out.string(), &err),
+              2)
+        << c << ": " << err;
+    EXPECT_NE(err.find(std::string("constraint '") + c + "'"), std::string::npos) << err;
+    EXPECT_NE(err.find("not finite"), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(out));
+  }
 }

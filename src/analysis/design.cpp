@@ -242,6 +242,9 @@ core::BranchRecord optimize_design(const model::Model& m0, const HuntingOptions&
   bounds.push_back({lc.iA(), o.A_min > 0 ? o.A_min : 1e-3 * o.A_max, o.A_max, "amplitude"});
   bounds.push_back({lc.iw(), 0.2 * w0, 5.0 * w0, "frequency"});  // keeps Ipopt on this limit cycle family
   ConstraintSet cs(fp, lc, d.constraints);
+  // Each constraint at the start design, before Ipopt: one that is infinite or NaN there (its
+  // expression throws, naming it) has no gradient to follow, and Ipopt failed on it without a word.
+  for (std::size_t i = 0; i < d.constraints.size(); ++i) (void)cs.value(i, x0);
 
   optimize::MinimizeOptions mo;
   mo.tol = d.tol;
@@ -299,7 +302,12 @@ core::BranchRecord optimize_design(const model::Model& m0, const HuntingOptions&
   for (std::size_t i = 0; i < names.size(); ++i) r.set(names[i], res.x(fp.index_second(static_cast<int>(i))), units[i]);
   r.set("amplitude", res.x(lc.iA()), m.dof_unit(o.ref_dof));
   r.set("frequency_hz", res.x(lc.iw()) / (2 * std::acos(-1.0)), "Hz");
-  for (std::size_t i = 0; i < d.constraints.size(); ++i) r.set("constraint " + d.constraints[i].text, res.inequality_values(static_cast<Eigen::Index>(i)));
+  for (std::size_t i = 0; i < d.constraints.size(); ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    r.set("constraint " + d.constraints[i].text,
+          k < res.inequality_values.size() ? std::optional<double>(res.inequality_values(k)) : std::nullopt, "",
+          k < res.inequality_values.size() ? "" : "not evaluated at the answer (its KKT check failed)");
+  }
   r.set("retraced_nonlinear_critical_speed", v_re, pu, "the hunting locus traced again at the optimum design");
   r.set("retrace_relative_difference", gap);
   r.set("kkt_stationarity", res.kkt.stationarity, "", "gradient of the Lagrangian, Ipopt's scaled unknowns");
