@@ -88,6 +88,12 @@ TEST(Study, BadStudyFilesNameWhatIsWrong) {
   EXPECT_TRUE(throws_with([] { small({"study.analysis=validate"}); }, {"study.analysis", "validate"}));
   EXPECT_TRUE(throws_with([] { analysis::study_points(small({"grid.F0y=2000,3000"})); }, {"lookup.csv", "F0y=3000"}));
   EXPECT_TRUE(throws_with([] { analysis::study_points(small({"derived.psi=F0y / 0"})); }, {"psi"}));
+  // 256^8 = 2^64 times the file's 4 points: the product wrapped to 0 ("0 points") or to a small count (issue 42).
+  std::vector<std::string> huge;
+  std::string values = "1";
+  for (int v = 2; v <= 256; ++v) values += "," + std::to_string(v);
+  for (int k = 1; k <= 8; ++k) huge.push_back("grid.g" + std::to_string(k) + "=" + values);
+  EXPECT_TRUE(throws_with([&] { analysis::study_points(small(huge)); }, {"73786976294838206464 points", "at most 100000"}));
   std::string err;  // every point failing: exit 1, the table still written
   const auto out = fs::temp_directory_path() / ("dfcont_study_bad_" + std::to_string(::getpid()));
   EXPECT_EQ(cli("study " + kSmall + " --set grid.p_max=5,10 --quiet --out " + out.string(), &err), 1) << err;

@@ -163,10 +163,17 @@ std::string fill(const std::string& key, const std::string& text, const StudyPoi
 }  // namespace
 
 std::vector<StudyPoint> study_points(const Study& s) {
+  constexpr std::size_t kMaxPoints = 100000;
   std::size_t n = s.zip ? s.grid.front().values.size() : 1;
-  if (!s.zip)
+  // The product checked factor by factor: it overflowed before the cap (a 6.3e20-point grid ran 4).
+  if (!s.zip) {
+    double product = 1.0;
+    for (const auto& a : s.grid) product *= static_cast<double>(a.values.size());
+    if (product > static_cast<double>(kMaxPoints))
+      throw Error(s.path + ": the grid has " + fmt(product) + " points (at most " + std::to_string(kMaxPoints) + ")");
     for (const auto& a : s.grid) n *= a.values.size();
-  if (n > 100000) throw Error(s.path + ": the grid has " + std::to_string(n) + " points (at most 100000)");
+  }
+  if (n > kMaxPoints) throw Error(s.path + ": the grid has " + std::to_string(n) + " points (at most 100000)");
   std::optional<io::Table> lookup;
   if (!s.lookup.empty()) lookup = io::read_table(s.lookup, [&] {
       std::vector<std::string> text = s.lookup_text;
