@@ -47,14 +47,20 @@ HuntingOptions HuntingOptions::read(io::CaseConfig& cfg, const std::string& s, c
 
 namespace {
 
-// Least damped eigenvector of the linear model at parameter p (position part).
-model::VectorXcd linear_mode(const model::Model& m, double p, double* w) {
-  const auto g = model::linear_gains(m);
-  Eigen::EigenSolver<Eigen::MatrixXd> es(model::state_matrix(m.at(p), 0.0, g));
+// Index of the least damped oscillatory eigenvalue (positive imaginary part), -1 when none.
+int least_damped_oscillatory(const Eigen::EigenSolver<Eigen::MatrixXd>& es) {
   int best = -1;
   for (int i = 0; i < es.eigenvalues().size(); ++i)
     if (es.eigenvalues()(i).imag() > 0 && (best < 0 || es.eigenvalues()(i).real() > es.eigenvalues()(best).real()))
       best = i;
+  return best;
+}
+
+// Least damped eigenvector of the linear model at parameter p (position part).
+model::VectorXcd linear_mode(const model::Model& m, double p, double* w) {
+  const auto g = model::linear_gains(m);
+  Eigen::EigenSolver<Eigen::MatrixXd> es(model::state_matrix(m.at(p), 0.0, g));
+  const int best = least_damped_oscillatory(es);
   if (best < 0) throw Error("model '" + m.name() + "': the linear model has no oscillatory mode at " +
                             m.parameter() + " = " + fmt(p));
   *w = es.eigenvalues()(best).imag();
@@ -73,10 +79,7 @@ std::optional<model::VectorXcd> quasi_linear_mode(const LimitCycle& lc, double p
   double wk = mats.M(r, r) > 0.0 && mats.K(r, r) > 0.0 ? std::sqrt(mats.K(r, r) / mats.M(r, r)) : 1.0;
   for (int it = 0; it < 20; ++it) {
     Eigen::EigenSolver<Eigen::MatrixXd> es(model::state_matrix(mats, wk, lc.gains(mats, X, wk)));
-    int best = -1;
-    for (int i = 0; i < es.eigenvalues().size(); ++i)
-      if (es.eigenvalues()(i).imag() > 0 && (best < 0 || es.eigenvalues()(i).real() > es.eigenvalues()(best).real()))
-        best = i;
+    const int best = least_damped_oscillatory(es);
     if (best < 0 || std::abs(es.eigenvectors()(r, best)) == 0.0) return std::nullopt;
     const model::VectorXcd v = es.eigenvectors().col(best).head(lc.model().n());
     X = v * (A / v(r));

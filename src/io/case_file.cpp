@@ -155,8 +155,7 @@ bool CaseConfig::flag(const std::string& key, std::optional<bool> def) {
     if (def) return defaulted(key, *def ? "true" : "false"), *def;
     throw Error(where() + ": missing key '" + key + "'");
   }
-  if (*v == "true" || *v == "yes" || *v == "1" || *v == "on") return true;
-  if (*v == "false" || *v == "no" || *v == "0" || *v == "off") return false;
+  if (const auto b = parse_flag(*v)) return *b;
   throw Error(where() + ": key '" + key + "' = '" + shown(*v) + "' must be true or false");
 }
 

@@ -11,6 +11,12 @@
 
 namespace dfcont::io {
 
+std::optional<bool> parse_flag(const std::string& s) {
+  if (s == "true" || s == "yes" || s == "on" || s == "1") return true;
+  if (s == "false" || s == "no" || s == "off" || s == "0") return false;
+  return std::nullopt;
+}
+
 bool parse_double(const std::string& s, double& out) {
   const char* begin = s.c_str();
   const char* last = begin + s.size();

@@ -271,9 +271,9 @@ void Definition::read_wheelset(io::CaseConfig& cfg, const std::string& section) 
     w.Delta1 = optional_expr(sec, "Delta1");
   }
   if (auto r = sec.take("roll_creepage")) {
-    if (*r == "true" || *r == "yes" || *r == "on" || *r == "1") w.roll_creepage = true;
-    else if (*r == "false" || *r == "no" || *r == "off" || *r == "0") w.roll_creepage = false;
-    else throw Error(sec.where("roll_creepage") + " = '" + io::shown(*r) + "' must be true or false");
+    const auto b = io::parse_flag(*r);
+    if (!b) throw Error(sec.where("roll_creepage") + " = '" + io::shown(*r) + "' must be true or false");
+    w.roll_creepage = *b;
   }
   w.flange_K = optional_expr(sec, "flange_K");
   w.flange_delta = optional_expr(sec, "flange_delta");

@@ -1,6 +1,7 @@
 #pragma once
 // Checked text handling shared by every reader: numbers that must be the whole text, and values
 // shown in messages safely (control bytes escaped, long values cut).
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -10,6 +11,8 @@ namespace dfcont::io {
 // The whole of `s` (spaces and tabs around allowed) is one number; a NUL or any other byte after
 // it makes it not a number.
 bool parse_double(const std::string& s, double& out);
+// A case file's boolean: true, yes, on, 1 or false, no, off, 0; nothing for any other text.
+std::optional<bool> parse_flag(const std::string& s);
 // `s` for an error message: control bytes as \xNN, at most 80 characters ("... (N bytes)").
 std::string shown(const std::string& s);
 // Position (1-based) of the first control byte (below 0x20 but tab, or 0x7f), 0 when none.
