@@ -65,28 +65,34 @@ bool quiet_for(const py::object& progress) {
 }
 
 // Runs f without the GIL. progress: None or False (silent), True (stderr, as the CLI), or a
-// callable given a dict per step (label, done, total, what, elapsed_s, left_s). An exception
-// the callback raises stops the computation and is raised again here.
+// callable given a dict per step (label, done, total, what, elapsed_s, left_s). At every step
+// Ctrl-C is looked for; it, or an exception the callback raises, stops the computation and is
+// raised again here. The sink is this thread's (and its study threads'): calls on other Python
+// threads keep their own, and it ends with this call.
 template <class F>
 auto run(const py::object& progress, F&& f) -> decltype(f()) {
   std::exception_ptr raised;
-  std::optional<io::ProgressSink> sink;
-  if (!progress.is_none() && !py::isinstance<py::bool_>(progress)) {
-    if (!PyCallable_Check(progress.ptr())) throw Error("progress must be None, True, False or a callable");
-    sink.emplace([&progress, &raised](const io::ProgressEvent& e) {
-      py::gil_scoped_acquire gil;
-      try {
-        py::dict d;
-        d["label"] = e.label, d["what"] = e.what, d["done"] = e.done, d["total"] = e.total;
-        d["elapsed_s"] = e.elapsed;
-        d["left_s"] = e.left < 0 ? py::object(py::none()) : py::object(py::float_(e.left));
-        progress(d);
-      } catch (py::error_already_set&) {
-        raised = std::current_exception();
-        throw Error("stopped by the progress callback");
-      }
-    });
-  }
+  const bool callable = !progress.is_none() && !py::isinstance<py::bool_>(progress);
+  if (callable && !PyCallable_Check(progress.ptr())) throw Error("progress must be None, True, False or a callable");
+  auto fn = std::make_shared<io::ProgressSinkFn>();
+  fn->replaces_stderr = callable;
+  fn->fn = [&progress, &raised, callable](const io::ProgressEvent& e) {
+    py::gil_scoped_acquire gil;
+    if (raised) throw Error("stopped by the progress callback");
+    try {
+      if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+      if (!callable || e.quiet) return;
+      py::dict d;
+      d["label"] = e.label, d["what"] = e.what, d["done"] = e.done, d["total"] = e.total;
+      d["elapsed_s"] = e.elapsed;
+      d["left_s"] = e.left < 0 ? py::object(py::none()) : py::object(py::float_(e.left));
+      progress(d);
+    } catch (py::error_already_set&) {
+      raised = std::current_exception();
+      throw Error("stopped by the progress callback");
+    }
+  };
+  const io::ProgressSink sink(fn);
   try {
     py::gil_scoped_release nogil;
     return f();
@@ -236,7 +242,7 @@ PYBIND11_MODULE(_dfcont, m) {
       .def("write", [](const PyRecord& p, const std::string& dir) {
         // The CLI's rule: a directory another command (or call) wrote is refused, never replaced.
         io::check_writable(dir);
-        io::claim_output_dir(dir, p.provenance.native().value("command_line", std::string("python")));
+        const auto claim = io::claim_output_dir(dir, p.provenance.native().value("command_line", std::string("python")));
         io::write_record(p.r, dir, io::Json::object().set("provenance", p.provenance));
       }, "dir"_a, "writes the CLI's files (CSV, summary.json, SVG and PNG) into dir; a directory another command "
                   "wrote is refused (dfcont.Error), one this call wrote is replaced")
@@ -435,16 +441,16 @@ PYBIND11_MODULE(_dfcont, m) {
       }, "analysis"_a = py::none(), "segments"_a = 1, "derivatives"_a = "sensitivities", "rtol"_a = 1e-10,
          "max_points"_a = 300, "progress"_a = py::none(), "exact periodic orbits by shooting (dfcont shoot)")
       .def("simulate", [](const PyCase& p, double t_end, const py::object& y0, double frequency, double amplitude,
-                          int samples, const py::object& progress) {
+                          int samples, const py::object& progress, bool force_large) {
         analysis::SimulateOptions so;
-        so.cli = false;
+        so.cli = false, so.force_large = force_large;
         so.t_end = t_end, so.frequency = frequency, so.amplitude = amplitude, so.samples = samples;
         if (!y0.is_none()) so.y0 = y0.cast<std::vector<double>>();
         so.quiet = quiet_for(progress);
         const analysis::TimeHistory h = run(progress, [&] { return analysis::simulate_case(p.cs(), so); });
         return time_history(h, p.cs().model);
       }, "t_end"_a = 10.0, "y0"_a = py::none(), "frequency"_a = 0.0, "amplitude"_a = 0.0, "samples"_a = 4000,
-         "progress"_a = py::none(),
+         "progress"_a = py::none(), "force_large"_a = false,
          "time integration of the exact equations (dfcont simulate): dict t (samples+1,), q and v (samples+1, n), "
          "dofs, dof_units, events, steps")
       .def("validate", [](const PyCase& p, const py::object& which, int points, const py::object& progress) {

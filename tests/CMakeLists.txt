@@ -25,4 +25,8 @@ if(DFCONT_MPI)
   add_test(NAME Study.MpiEqualsThreads
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study_mpi.sh $<TARGET_FILE:dfcont_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data/study/study_small.ini)
   set_tests_properties(Study.MpiEqualsThreads PROPERTIES TIMEOUT 300)
+  add_test(NAME Study.MpiRefusedDirectoryEndsEveryRank
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study_mpi_refused.sh $<TARGET_FILE:dfcont_cli>
+            ${CMAKE_CURRENT_SOURCE_DIR}/data/study/study_small.ini ${PROJECT_SOURCE_DIR}/cases/wheelset_deadband.ini)
+  set_tests_properties(Study.MpiRefusedDirectoryEndsEveryRank PROPERTIES TIMEOUT 300)
 endif()

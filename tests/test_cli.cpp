@@ -276,7 +276,9 @@ TEST(Cli, ProvenanceNamesCommandLineCaseHashAndCommit) {
   const fs::path out = fs::temp_directory_path() / ("dfcont_prov_" + std::to_string(::getpid()));
   fs::remove_all(out);
   const std::string c = std::string(DFCONT_SOURCE_DIR) + "/cases/rayleigh.ini";
-  ASSERT_EQ(run("hunting " + c + " --set alpha=0.5 --quiet --out " + (out / "a").string()), 0);
+  // Exit 1: the Rayleigh cycle exists at every zeta, so the locus runs into p_min without a fold
+  // and there is no critical value (the files are written all the same).
+  ASSERT_EQ(run("hunting " + c + " --set alpha=0.5 --quiet --out " + (out / "a").string()), 1);
   ASSERT_EQ(run("validate " + std::string(DFCONT_SOURCE_DIR) + "/cases/duffing_softening.ini --points 2 --quiet --out " +
                 (out / "b").string()), 0);
   auto text = [](const fs::path& p) {

@@ -229,11 +229,17 @@ TEST(Contact, GeometryCommandWritesTheTableAWheelsetReads) {
   EXPECT_GT(flange, 5.0);
   EXPECT_LT(flange, 8.0);
   EXPECT_GE(expect_outputs_match_schemas(out / "g"), 3);
-  ASSERT_EQ(cli("hunting " + cases + "wheelset_s1002.ini --quiet --out " + (out / "ini").string(), &err), 0) << err;
+  // Exit 1: the S1002 locus still falls in speed where it reaches A_max (no fold, so no nonlinear
+  // critical speed); the loci from the case and from the written table are the same.
+  ASSERT_EQ(cli("hunting " + cases + "wheelset_s1002.ini --quiet --out " + (out / "ini").string(), &err), 1) << err;
   ASSERT_EQ(cli("hunting " + cases + "wheelset_s1002.ini --set wheelset.geometry=" + (out / "g" / "geometry.csv").string() +
-                " --set wheelset.geometry_unit= --quiet --out " + (out / "csv").string(), &err), 0) << err;
-  for (const char* r : {"linear_critical_speed", "nonlinear_critical_speed"})
-    EXPECT_TRUE(near_rel(result(out / "ini" / "summary.json", r), result(out / "csv" / "summary.json", r), 1e-9)) << r;
+                " --set wheelset.geometry_unit= --quiet --out " + (out / "csv").string(), &err), 1) << err;
+  EXPECT_TRUE(near_rel(result(out / "ini" / "summary.json", "linear_critical_speed"),
+                       result(out / "csv" / "summary.json", "linear_critical_speed"), 1e-9));
+  const auto a = io::read_table((out / "ini" / "branch.csv").string(), {"label"}).column("V");
+  const auto b = io::read_table((out / "csv" / "branch.csv").string(), {"label"}).column("V");
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(near_rel(a[i], b[i], 1e-9)) << i;
   fs::remove_all(out);
 }
 

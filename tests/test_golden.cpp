@@ -61,7 +61,12 @@ void expect_folds(const std::string& c, const core::BranchRecord& r, const std::
   const double lin = rows(c, "hunting.linear_critical")[0][0];  // 0: none found (Rayleigh is unstable at every zeta > 0)
   if (lin == 0.0) EXPECT_FALSE(r.result("linear_critical_speed")->value.has_value());
   else EXPECT_TRUE(test::near_rel(r.number("linear_critical_speed"), lin, kRel));
-  EXPECT_TRUE(test::near_rel(r.number("nonlinear_critical_speed"), rows(c, "hunting.nonlinear_critical")[0][0], kRel));
+  // The reference's nonlinear_critical is the lowest parameter of any cycle: a critical speed
+  // except where the locus runs into a bound (Rayleigh: p_min), which now gives none.
+  const double lowest = rows(c, "hunting.nonlinear_critical")[0][0];
+  EXPECT_TRUE(test::near_rel(r.number("lowest_cycle_speed"), lowest, kRel));
+  if (c == "rayleigh") EXPECT_FALSE(r.result("nonlinear_critical_speed")->value.has_value());
+  else EXPECT_TRUE(test::near_rel(r.number("nonlinear_critical_speed"), lowest, kRel));
   const auto folds = r.rows_of(core::SpecialKind::fold);
   const auto& gf = rows(c, "hunting.fold");
   ASSERT_EQ(folds.size(), gf.size());

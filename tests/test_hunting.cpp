@@ -1,5 +1,6 @@
 // Limit-cycle branches: Rayleigh (closed form), the Table 2-1 wheelset (published
 // linear critical speed), Table 4-1 stability against the fold rule.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -283,14 +284,23 @@ TEST(Hunting, TwoParameterFoldCurveEqualsFoldsOfIndependentLoci) {
 
 TEST(Hunting, StartsOnATracedBranchAreNotTracedAgain) {
   // The chapter-5 wheelset's four start amplitudes (0.003..0.03 ft) lie on one locus: it is traced
-  // once, and its nonlinear critical speed is the one traced from the last start alone.
+  // once, and its lowest speed is the one traced from the last start alone. (The locus still
+  // falls in speed where it reaches A_max, so neither has a nonlinear critical speed.)
   auto all = load("wheelset_chapter5.ini");
   const auto r = analysis::trace_hunting(all.model, all.options);
   ASSERT_EQ(r.branches.size(), 1u);
   EXPECT_NE(r.branches[0].description.find("from A = 0.03 ft lies on it"), std::string::npos) << r.branches[0].description;
   auto last = load("wheelset_chapter5.ini", {"A_start=0.03"});
   const auto one = analysis::trace_hunting(last.model, last.options);
-  EXPECT_TRUE(test::near_rel(r.number("nonlinear_critical_speed"), one.number("nonlinear_critical_speed"), 1e-8));
+  auto lowest = [](const core::BranchRecord& b) {
+    const auto v = b.values("V", true);
+    return *std::min_element(v.begin(), v.end());
+  };
+  EXPECT_NEAR(lowest(r), lowest(one), 0.2);  // the same locus, the end point where its steps fell
+  for (const auto* x : {&r, &one}) {
+    EXPECT_FALSE(x->result("nonlinear_critical_speed")->value);
+    EXPECT_NE(x->result("nonlinear_critical_speed")->note.find("reached amplitude"), std::string::npos);
+  }
   // A start beyond the part of a branch traced so far (a 5-point budget) is traced.
   auto cut = load("wheelset_chapter5.ini", {"A_start=0.003,0.03", "max_points=5"});
   EXPECT_EQ(analysis::trace_hunting(cut.model, cut.options).branches.size(), 2u);

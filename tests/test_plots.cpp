@@ -192,7 +192,9 @@ TEST_P(Plots, AreFitForAReport) {
   const fs::path out = fs::temp_directory_path() / ("dfcont_plots_" + std::to_string(::getpid()) + "_" + r.name);
   fs::remove_all(out);
   std::string err;
-  ASSERT_EQ(dfcont::test::cli(r.args + " --quiet --out " + out.string(), &err), 0) << r.args << "\n" << err;
+  // Exit 1 (a locus without a critical speed, cut off at A_max) still writes its plots.
+  const int rc = dfcont::test::cli(r.args + " --quiet --out " + out.string(), &err);
+  ASSERT_TRUE(rc == 0 || rc == 1) << rc << " " << r.args << "\n" << err;
   int svgs = 0;
   for (const auto& e : fs::directory_iterator(out))
     if (e.path().extension() == ".svg") {

@@ -277,8 +277,9 @@ TEST(Readme, FreightCarRandomTable) {
 }
 
 TEST(Readme, Chapter5StudyTable) {
-  // The chapter-5 table: `dfcont study cases/study_chapter5.ini`, every point's nonlinear critical
-  // speed as the README rounds it (0.1 ft/s), and every point a locus.
+  // The chapter-5 table: `dfcont study cases/study_chapter5.ini`, every point's lowest limit-cycle
+  // speed as the README rounds it (0.1 ft/s), every point a locus, and none of them a nonlinear
+  // critical speed (each locus still falls where it reaches its A_max bound).
   namespace fs = std::filesystem;
   const fs::path out = fs::temp_directory_path() / ("dfcont_readme_ch5_" + std::to_string(::getpid()));
   fs::remove_all(out);
@@ -288,7 +289,8 @@ TEST(Readme, Chapter5StudyTable) {
   int ok = 0;
   for (const auto& r : test::csv_rows(out / "study.csv")) {
     ok += r.at("status") == "ok";
-    const double v = std::stod(r.at("nonlinear_critical_speed"));
+    const double v = std::stod(r.at("lowest_cycle_speed"));
+    EXPECT_TRUE(std::isnan(std::stod(r.at("nonlinear_critical_speed")))) << r.at("point");
     cell[r.at("profile") + ", " + r.at("gauge") + " in"][r.at("W")] = format("%.1f", v);
   }
   EXPECT_EQ(ok, 27);

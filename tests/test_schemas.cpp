@@ -90,7 +90,7 @@ int expect_outputs_match_schemas(const fs::path& dir) {
 TEST(Schemas, ValidatorRejectsWhatTheSchemaForbids) {
   const fs::path out = fs::temp_directory_path() / ("dfcont_schema_" + std::to_string(::getpid()));
   fs::remove_all(out);
-  ASSERT_EQ(cli("hunting " + cases() + "rayleigh.ini --quiet --out " + out.string()), 0);
+  ASSERT_EQ(cli("hunting " + cases() + "wheelset_deadband.ini --quiet --out " + out.string()), 0);
   const json good = read(out / "summary.json");
   EXPECT_TRUE(schema_errors(good).empty()) << joined(schema_errors(good));
   json missing = good;

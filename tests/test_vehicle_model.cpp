@@ -343,7 +343,9 @@ TEST(VehicleModel, HollowTreadWithoutALinearModeHuntsOnItsFlange) {
   ASSERT_FALSE(r.points().empty());
   const problems::LimitCycle lc(c.model, c.hunting->ref_dof);
   for (const auto* p : r.points()) EXPECT_GT(p->x(lc.iA()), 0.04);
-  const double vc = r.number("nonlinear_critical_speed");
+  // Its lowest cycle is where the locus reaches A_max, still falling: no critical speed.
+  EXPECT_FALSE(r.result("nonlinear_critical_speed")->value.has_value());
+  const double vc = r.number("lowest_cycle_speed");
   EXPECT_GT(vc, 20.0);
   EXPECT_LT(vc, 1000.0);
 }
@@ -360,10 +362,10 @@ TEST(VehicleModel, ACriticalSpeedAboveTheLinearOneSaysWhyAndFrictionHoldsSmallMo
                                 "wheelset.a=2.395833"});
   c.hunting->quiet = true;
   const auto r = analysis::trace_hunting(c.model, *c.hunting);
-  const double lin = r.number("linear_critical_speed"), vc = r.number("nonlinear_critical_speed");
+  const double lin = r.number("linear_critical_speed"), vc = r.number("lowest_cycle_speed");
   ASSERT_GT(vc, lin + 50.0);
-  EXPECT_NE(r.result("nonlinear_critical_speed")->note.find("friction holds small motions"), std::string::npos)
-      << r.result("nonlinear_critical_speed")->note;
+  EXPECT_NE(r.result("lowest_cycle_speed")->note.find("friction holds small motions"), std::string::npos)
+      << r.result("lowest_cycle_speed")->note;
   model::Model m = c.model;
   m.set_parameter_value(0.5 * (lin + vc));
   simulation::HybridOde ode(m, c.sim.ode);

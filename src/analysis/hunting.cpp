@@ -6,11 +6,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <numbers>
 
 #include "dfcont/error.hpp"
+#include "dfcont/io/progress.hpp"
 #include "dfcont/models/builtin_models.hpp"
 #include "dfcont/optimize/constrained_min.hpp"
 
@@ -102,11 +105,60 @@ core::BranchRecord hunting_record(const model::Model& m, const LimitCycle& lc, c
   return r;
 }
 
-// Lowest parameter over every limit cycle found (points and located folds).
+// The lowest speed of one branch's cycles (points and folds), and why it is not a critical
+// speed when it is where the branch stopped while its speed still fell (a bound, the budget, a
+// failed step) rather than a fold or the branch's own start.
+double six_digits(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return std::strtod(b, nullptr);
+}
+
+struct BranchLowest {
+  std::optional<double> p;
+  std::string not_critical;
+};
+BranchLowest branch_lowest(const core::BranchRecord& r, const core::BranchInfo& b, int ip, const std::string& name,
+                           const std::string& unit) {
+  std::vector<const core::Row*> rows;
+  for (const auto& row : r.rows)
+    if (row.branch == b.id && (row.label.empty() || row.label == "fold")) rows.push_back(&row);
+  BranchLowest out;
+  if (rows.empty()) return out;
+  std::size_t k = 0;
+  for (std::size_t i = 1; i < rows.size(); ++i)
+    if (rows[i]->values[static_cast<std::size_t>(ip)] < rows[k]->values[static_cast<std::size_t>(ip)]) k = i;
+  out.p = rows[k]->values[static_cast<std::size_t>(ip)];
+  if (rows[k]->label == "fold" || rows.size() < 2) return out;
+  // An end at the branch's smallest amplitude, well below its largest, is its Hopf side: the
+  // speed the cycles grow from (a cycle of one amplitude at every speed, Rayleigh's, has none).
+  const auto ia = static_cast<std::size_t>(r.column("amplitude"));
+  const double a_end = rows[k]->values[ia];
+  bool smallest = true;
+  double a_max = a_end;
+  for (const core::Row* row : rows) smallest = smallest && row->values[ia] >= a_end, a_max = std::max(a_max, row->values[ia]);
+  const bool hopf_side = smallest && a_end < 0.5 * a_max;
+  const bool last = k + 1 == rows.size(), first_far = k == 0 && !b.start_stop_reason.empty();
+  if ((last || first_far) && !hopf_side)
+    out.not_critical = "the branch stops at " + name + " = " + fmt(six_digits(*out.p), unit) + " while " +
+                       name + " still falls (" +
+                       (last ? b.stop_reason : b.start_stop_reason) + "): no fold there";
+  return out;
+}
+
+// The lowest parameter of every limit cycle found (bound rows included) is lowest_cycle_speed;
+// it is the nonlinear critical speed only where it is a fold or a branch's start (the Hopf
+// side): a locus still falling where it stops gives none, and says why.
 void set_nonlinear_critical(core::BranchRecord& r, const model::Model& m, const std::string& unit) {
-  const std::vector<double> p = r.values(m.parameter(), true);
-  std::optional<double> lo;
-  for (double v : p) lo = lo ? std::min(*lo, v) : v;
+  const int ip = r.column(m.parameter());
+  std::optional<double> lo, lowest_uncut;
+  for (double v : r.values(m.parameter(), true)) lo = lo ? std::min(*lo, v) : v;
+  std::string cut;
+  for (const auto& b : r.branches) {
+    const BranchLowest bl = branch_lowest(r, b, ip, m.parameter(), unit);
+    if (!bl.p || (lowest_uncut && *bl.p >= *lowest_uncut)) continue;
+    lowest_uncut = bl.p, cut = bl.not_critical;
+  }
   std::string note = lo ? "" : "no limit cycle found";
   // Above the linear one: no cycle was found at the small amplitudes, where the linear model
   // would hold if nothing held the motion; friction does (its DF damping grows as 1/A), so the
@@ -120,7 +172,11 @@ void set_nonlinear_critical(core::BranchRecord& r, const model::Model& m, const 
                        "friction-free linear model is not their limit"
                      : "; a branch at smaller amplitude may have been missed (try smaller A_start)");
   }
-  r.set("nonlinear_critical_speed", lo, unit, note);
+  if (cut.empty()) r.set("nonlinear_critical_speed", lo, unit, note);
+  else r.set("nonlinear_critical_speed", std::nullopt, unit, "not found: " + cut);
+  r.set("lowest_cycle_speed", lo, unit,
+        "the lowest " + m.parameter() + " of any limit cycle found" +
+            (cut.empty() ? "" : ", where the locus was cut off: not a critical speed") + (note.empty() ? "" : "; " + note));
 }
 
 // Folds and stability changes located, parameter and amplitude bounded (unknowns ip and iA).
@@ -366,8 +422,10 @@ core::BranchRecord eigen_hunting(const model::Model& m, const HuntingOptions& o,
   model::VectorXcd X = linear_mode(m, p, &w);
   core::Branch b;
   b.stop_reason = "reached amplitude = " + fmt(o.A_max);
+  io::Progress bar("hunting eigen: amplitude step", steps, o.quiet);
   for (int i = 0; i < steps; ++i) {
     const double A = o.A_start[0] + (o.A_max - o.A_start[0]) * i / (steps - 1);
+    bar.step(i + 1, "A = " + fmt(A));
     const problems::EigenStart es = problems::eigen_method(lc, A, X, w, p, o.p_min, o.p_max);
     if (!es.ok) {
       b.stop_reason = "eigenvalue method failed at A = " + fmt(A) + ": " + es.why;

@@ -79,16 +79,23 @@ RandomOptions RandomOptions::read(io::CaseConfig& cfg, const model::Model& m) {
   }
   need(static_cast<int>(o.input.shape.size()) == m.ni(), "shape", double(o.input.shape.size()), "entries: one per input");
   need(o.psd_w_min > 0 && o.psd_w_max > o.psd_w_min, "psd_w_max", o.psd_w_max, "must exceed psd_w_min > 0");
-  need(o.psd_points >= 2, "psd_points", o.psd_points, "must be >= 2");
+  need(o.psd_points >= 2 && o.psd_points <= 1000000, "psd_points", o.psd_points, "must be in [2, 1000000]");
   if (!o.rms_band.empty()) {
     need(o.rms_band.size() == 2, "rms_band", double(o.rms_band.size()), "entries: give lo, hi in rad/s");
     need(o.rms_band[0] >= 0 && o.rms_band[1] > o.rms_band[0] && std::isfinite(o.rms_band[1]), "rms_band", o.rms_band[1],
          "must be a finite hi above lo >= 0 (rad/s)");
   }
   need(o.rel_tol >= 1e-14 && o.rel_tol <= 1e-3, "rel_tol", o.rel_tol, "must be in [1e-14, 1e-3]");
-  need(o.mc_samples >= 2, "mc_samples", o.mc_samples, "must be >= 2");
-  need(o.mc_duration > 0, "mc_duration", o.mc_duration, "must be > 0");
+  need(o.mc_samples >= 2 && o.mc_samples <= 1000000, "mc_samples", o.mc_samples, "must be in [2, 1000000]");
+  need(o.mc_duration > 0 && std::isfinite(o.mc_duration), "mc_duration", o.mc_duration, "must be finite and > 0");
   need(o.mc_step > 0 && o.mc_step < o.mc_duration, "mc_step", o.mc_step, "must be in (0, mc_duration)");
+  // A path holds its noise knots (transient 0.1 mc_duration included) in memory, and validate
+  // integrates knot to knot on every path.
+  const double knots = 1.1 * o.mc_duration / o.mc_step;
+  cfg.require_affordable(k + "mc_duration", o.mc_duration, knots * 8e-6, 400.0,
+                         "MB of noise knots per Monte Carlo path (1.1 mc_duration / mc_step x 8 bytes; default 0.22)");
+  cfg.require_affordable(k + "mc_samples", o.mc_samples, knots * o.mc_samples, 2e8,
+                         "knot-to-knot steps of the Monte Carlo (mc_samples x 1.1 mc_duration / mc_step; default 2.2e5)");
   need(o.mc_seed >= 0, "mc_seed", double(o.mc_seed), "must be >= 0");
   return o;
 }

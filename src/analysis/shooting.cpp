@@ -185,7 +185,7 @@ std::vector<const core::Row*> hunting_starts(const core::BranchRecord& df, const
   std::sort(near.begin(), near.end(), [&](const core::Row* a, const core::Row* b) { return par(a) > par(b); });
   clear.insert(clear.end(), near.begin(), near.end());
   if (!clear.empty()) return clear;
-  if (df.branches.empty() || df.rows.empty()) throw Error("shoot: the DF branch has no points to start from");
+  if (df.branches.empty() || df.rows.empty()) throw NothingFound("shoot: the DF branch has no points to start from");
   return {&df.rows[df.branches.front().start_row]};
 }
 

@@ -26,6 +26,12 @@ void SimulateOptions::check(const model::Model& m) const {
     throw Error(name("samples") + " = " + std::to_string(samples) + " must be in [2, 10000000]");
   if ((frequency != 0.0) != (amplitude != 0.0)) throw Error(name("frequency") + " and " + name("amplitude") + " go together");
   const auto n = static_cast<std::size_t>(m.n());
+  // The history is held, written as CSV and drawn: about 25 bytes of text per value.
+  const double values = (samples + 1.0) * (2.0 * static_cast<double>(n) + 1.0);
+  if (values > kMaxValues && !force_large)
+    throw Error(name("samples") + " = " + std::to_string(samples) + " asks for about " + fmt(values) +
+                " output values (" + fmt(std::round(values * 25e-6)) + " MB of CSV), above the limit of " +
+                fmt(kMaxValues) + "; give " + (cli ? "--force-large" : "force_large=True") + " to run it anyway");
   if (!y0.empty() && y0.size() != n && y0.size() != 2 * n)
     throw Error(name("y0") + " has " + std::to_string(y0.size()) + " values; model '" + m.name() + "' needs " +
                 std::to_string(n) + " positions (or " + std::to_string(2 * n) + " with velocities)");

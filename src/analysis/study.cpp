@@ -19,6 +19,7 @@
 #include "dfcont/analysis/shooting.hpp"
 #include "dfcont/elements/catalog.hpp"
 #include "dfcont/error.hpp"
+#include "dfcont/io/progress.hpp"
 #include "dfcont/io/provenance.hpp"
 #include "dfcont/io/record_writer.hpp"
 #include "dfcont/io/svg_plot.hpp"
@@ -324,7 +325,7 @@ PointOutcome run_point(const Study& s, const StudyPoint& p, const std::string& o
     }
     std::vector<std::string> files;
     const core::BranchRecord r = point_record(s.analysis, s.base, p.sets, &files);
-    io::claim_output_dir(dir.string(), command);
+    const auto claim = io::claim_output_dir(dir.string(), command);
     const std::string line = o.command_line + " (point " + std::to_string(p.id) + ")";
     io::write_record(r, dir.string(),
                      io::Json::object().set("provenance", io::provenance({line, s.base, std::nullopt, p.sets}, files)));
@@ -352,7 +353,9 @@ std::vector<PointOutcome> run_study_points(const Study& s, const std::vector<Stu
   std::atomic<std::size_t> next{0};
   std::mutex progress;
   std::size_t done = 0;
+  const auto sink = io::ProgressSink::current();  // the caller's, for the pool's threads too
   auto work = [&] {
+    const io::ProgressSink inherited(sink);
     for (std::size_t k; (k = next++) < owned.size();) {
       const StudyPoint& p = points[owned[k]];
       res[k] = run_point(s, p, out, o);

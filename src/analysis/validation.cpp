@@ -334,7 +334,12 @@ Validation validate_hunting(const model::Model& m, const HuntingOptions& ho, con
     v.points.push_back(vp);
   }
   // The industry procedure: ramp-downs from a stable cycle above the lowest fold.
-  v.ramps = ramp_downs(m, ho, rec, 1.1 * (std::isfinite(v.exact_critical) ? v.exact_critical : v.df_critical), s);
+  // Ramps start above the exact fold, else the DF one, else the lowest DF cycle (a locus cut off
+  // at a bound has no critical speed but still a speed where cycles are known).
+  double aim = std::isfinite(v.exact_critical) ? v.exact_critical : v.df_critical;
+  if (!std::isfinite(aim))
+    for (double p : rec.values(m.parameter(), true)) aim = std::isfinite(aim) ? std::min(aim, p) : p;
+  v.ramps = ramp_downs(m, ho, rec, 1.1 * aim, s);
   v.ramp_critical = ramp_limit(v.ramps);
   v.ramp_bias = v.ramp_critical / v.exact_critical - 1.0;
   aggregate(v);

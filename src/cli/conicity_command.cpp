@@ -40,7 +40,7 @@ int run_conicity(const std::vector<std::string>& args) {
     if (s != "--quiet") command_line += " " + s;
   io::check_writable(out_dir);
   const core::BranchRecord r = analysis::conicity_record(table, o);
-  io::claim_output_dir(out_dir, command_line);
+  const auto claim = io::claim_output_dir(out_dir, command_line);
   io::write_record(r, out_dir,
                    io::Json::object().set("provenance", io::provenance({command_line, table, std::nullopt, {}}, {table})));
   std::cout << "wrote " << out_dir << "/conicity.csv, summary.json and conicity.svg (" << r.rows.size() << " amplitudes)\n";

@@ -83,6 +83,10 @@ int run_df(const std::vector<std::string>& args) {
     throw Error("amplitude range [" + fmt(amin) + ", " + fmt(amax) + "] must satisfy 0 < amin < amax");
   if (out_dir.empty()) out_dir = "out/df/" + kind;
   const bool quiet = vm.count("quiet") > 0;
+  io::check_writable(out_dir);  // before the computation, not after it
+  std::string command_line = "dfcont df";
+  for (const auto& s : args)
+    if (s != "--quiet") command_line += " " + s;
 
   io::Csv csv({"amplitude", "gain_in_phase", "gain_quadrature", "mean_output", "numeric_in_phase",
                "numeric_quadrature", "sigma", "gain", "damping_gain"},
@@ -118,7 +122,7 @@ int run_df(const std::vector<std::string>& args) {
   if (max_q > 0.0) plot.add(nq);
   if (!rg.x.empty()) plot.add(rg);
   plot.add(num);
-  io::ensure_dir(out_dir);
+  const auto claim = io::claim_output_dir(out_dir, command_line);
   io::write_set({{out_dir + "/df.csv", csv.str()}, {out_dir + "/df.svg", plot.str()}});
   std::cout << "wrote " << out_dir << "/df.csv and " << out_dir << "/df.svg\n";
   return 0;

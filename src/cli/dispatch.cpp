@@ -8,6 +8,7 @@
 
 #include "dfcont/cli/commands.hpp"
 #include "dfcont/error.hpp"
+#include "dfcont/io/case_file.hpp"
 #include "dfcont/io/output.hpp"
 #include "dfcont/io/provenance.hpp"
 #include "dfcont/io/text.hpp"
@@ -96,7 +97,8 @@ std::optional<CaseArgs> parse_case_args(const std::string& command, const std::v
                                          "override a case key: section.key=value or key=value")(
       "out", po::value(&a.out_dir), "output directory (default out/COMMAND/CASE; never one another command line wrote)")(
       "parameter", po::value<std::string>(), "NAME: continue this base parameter of a vehicle model (sets model.parameter)")(
-      "quiet", "no progress on stderr");
+      "quiet", "no progress on stderr")(
+      "force-large", "run sizes above the work and memory limits (the refusal gives the estimate)");
   a.vm = parse_args(args, own, "case", a.case_path);
   if (a.vm.count("help")) {
     std::cout << own << "\n" << help_tail;
@@ -104,6 +106,8 @@ std::optional<CaseArgs> parse_case_args(const std::string& command, const std::v
   }
   if (a.case_path.empty()) throw Error("no CASE file given (see dfcont " + command + " --help)");
   a.quiet = a.vm.count("quiet") > 0;
+  a.force_large = a.vm.count("force-large") > 0;
+  if (a.force_large) a.sets.push_back(std::string(io::CaseConfig::kForceLarge) + "=true");
   if (a.vm.count("parameter")) a.sets.push_back("model.parameter=" + a.vm["parameter"].as<std::string>());
   if (a.out_dir.empty()) a.out_dir = default_out_dir(command, a.case_path);
   io::check_writable(a.out_dir);  // before the computation, not after it
@@ -120,7 +124,7 @@ bool print_help(const boost::program_options::variables_map& vm, const boost::pr
   return true;
 }
 
-void claim_output(const CaseArgs& a) { io::claim_output_dir(a.out_dir, a.command_line); }
+io::OutputClaim claim_output(const CaseArgs& a) { return io::claim_output_dir(a.out_dir, a.command_line); }
 
 void add_harmonic_options(boost::program_options::options_description& own) {
   namespace po = boost::program_options;
@@ -161,6 +165,9 @@ int dispatch(const std::vector<std::string>& args) {
     if (c.name != args[0]) continue;
     try {
       return c.run(std::vector<std::string>(args.begin() + 1, args.end()));
+    } catch (const dfcont::NothingFound& e) {
+      std::cerr << "dfcont " << c.name << ": " << e.what() << "\n";
+      return 1;
     } catch (const dfcont::Error& e) {
       std::cerr << "dfcont " << c.name << ": error: " << e.what() << "\n";
       return 2;

@@ -26,7 +26,7 @@ int run_forced(const std::vector<std::string>& args) {
   std::vector<std::string> sets = a->sets;
   if (!sweep.empty()) sets.push_back("forced.sweep=" + sweep);
   analysis::ForcedCase fc = analysis::load_forced_case(a->case_path, sets);
-  claim_output(*a);
+  const auto claim = claim_output(*a);
   fc.options.quiet = a->quiet;
   const bool two = a->vm.count("two-parameter") > 0;
   const core::BranchRecord r = two ? analysis::fold_curve(fc.model, fc.options) : analysis::trace_forced(fc.model, fc.options);

@@ -26,7 +26,7 @@ int run_geometry(const std::vector<std::string>& args) {
   io::CaseConfig cfg(a->case_path, a->sets);
   const geometry::TrackCase c = geometry::read_track_case(cfg);
   cfg.finish();
-  claim_output(*a);
+  const auto claim = claim_output(*a);
   if (!a->quiet) std::cerr << "geometry: " << c.y.size() << " lateral displacements, " << c.description << "\n";
   const analysis::GeometryRecords r = analysis::geometry_records(c, case_stem(a->case_path));
   const io::Json prov = io::provenance({a->command_line, a->case_path, std::nullopt, a->sets}, analysis::profile_files(c));

@@ -71,7 +71,7 @@ int run_hunting(const std::vector<std::string>& args) {
     }
     hc.options.start = analysis::restart_point(row, hc.model);
   }
-  claim_output(*a);
+  const auto claim = claim_output(*a);
   const model::Model& m = hc.model;
   analysis::HuntingOptions& o = hc.options;
   o.quiet = a->quiet;
@@ -89,7 +89,12 @@ int run_hunting(const std::vector<std::string>& args) {
   }
   io::write_record(r, a->out_dir, extra);
   std::cout << "wrote " << a->out_dir << "/branch.csv, summary.json and locus.svg (" << r.rows.size() << " rows)\n";
-  if (r.result("nonlinear_critical_speed")->value) return 0;
+  const core::Scalar* critical = r.result("nonlinear_critical_speed");
+  if (critical->value) return 0;
+  if (critical->note.rfind("not found: ", 0) == 0) {  // cycles, but the locus ends without a fold
+    std::cerr << "dfcont hunting: no nonlinear critical speed: " << critical->note.substr(11) << "\n";
+    return 1;
+  }
   std::cerr << "dfcont hunting: no limit cycle found;";
   for (const auto& b : r.branches) std::cerr << " branch " << b.id << " (" << b.description << "): " << b.stop_reason << ";";
   std::cerr << "\n";

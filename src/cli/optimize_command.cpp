@@ -64,7 +64,7 @@ int run_optimize(const std::vector<std::string>& args) {
   // Computed before the output directory is claimed: a bad parameter name or constraint (found
   // only once the fold problem exists) leaves no directory behind, and the run takes a second.
   const core::BranchRecord r = analysis::optimize_design(c.model, *c.hunting, d);
-  claim_output(*a);
+  const auto claim = claim_output(*a);
   io::write_record(r, a->out_dir, io::Json::object().set("provenance", provenance(*a, c.model)));
   const std::string status = r.result("status")->note;
   const auto* v = r.result("nonlinear_critical_speed");

@@ -127,7 +127,7 @@ int run_plot(const std::vector<std::string>& args) {
   for (const auto& a : args)
     if (a != "--quiet") command_line += " " + a;
   io::check_writable(out_dir);
-  io::claim_output_dir(out_dir, command_line);
+  const auto claim = io::claim_output_dir(out_dir, command_line);
   if (title.empty()) {
     // The first record's title, or its kind ("Hunting locus") with every source's label.
     title = src[0].title;

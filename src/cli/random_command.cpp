@@ -22,7 +22,7 @@ int run_random(const std::vector<std::string>& args) {
                                  "Example: dfcont random cases/wheelset_random.ini --set class=6\n");
   if (!a) return 0;
   analysis::Case c = analysis::load_case(a->case_path, a->sets);
-  claim_output(*a);
+  const auto claim = claim_output(*a);
   analysis::require_section(c, a->case_path, "random");
   c.random->quiet = a->quiet;
   const model::Model& m = c.model;

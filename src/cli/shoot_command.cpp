@@ -47,7 +47,7 @@ int run_shoot(const std::vector<std::string>& args) {
   so.steps.check();
   so.quiet = a->quiet;
   analysis::require_section(c, a->case_path, analysis);
-  claim_output(*a);  // only once the input is known to be good: a refused run leaves no directory
+  const auto claim = claim_output(*a);  // only once the input is known to be good: a refused run leaves no directory
   core::BranchRecord r;
   // Exact orbits start from the DF branch, whatever method the case prefers.
   if (c.hunting) c.hunting->harmonics.reset();

@@ -31,9 +31,13 @@ int run_simulate(const std::vector<std::string>& args) {
   const std::string& out_dir = a->out_dir;
   if (a->vm.count("y0")) so.y0 = io::parse_number_list(y0_text, "--y0");
   so.quiet = a->quiet;
+  so.force_large = a->force_large;
   const analysis::Case c = analysis::load_case(a->case_path, a->sets);
   so.check(c.model);
-  claim_output(*a);
+  if (so.frequency == 0.0 && c.forced && !a->quiet)
+    std::cerr << "dfcont simulate: note: no --frequency and --amplitude: the input is zero (the case's [forced] "
+                 "sweep is not simulated; give a frequency and amplitude to force it)\n";
+  const auto claim = claim_output(*a);
   const model::Model& m = c.model;
   const int n = m.n();
   const analysis::TimeHistory h = analysis::simulate_case(c, so);

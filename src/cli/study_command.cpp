@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <iostream>
+#include <optional>
 #ifdef DFCONT_HAVE_MPI
 #include <mpi.h>
 #if !defined(OPEN_MPI) && !defined(MPICH_VERSION)
@@ -38,9 +39,22 @@ struct Ranks {
   }
   bool active = false;
 #endif
-  void barrier() const {
+  // Collective: the error of the lowest rank that has one (empty when none), on every rank, so
+  // that all of them stop together instead of some waiting at the next collective call.
+  std::string agree(const std::string& mine) const {
 #ifdef DFCONT_HAVE_MPI
-    if (active) MPI_Barrier(MPI_COMM_WORLD);
+    if (!active || size == 1) return mine;
+    const int flag = mine.empty() ? size : rank;
+    int first = size;
+    MPI_Allreduce(&flag, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+    if (first == size) return "";
+    int n = rank == first ? static_cast<int>(mine.size()) : 0;
+    MPI_Bcast(&n, 1, MPI_INT, first, MPI_COMM_WORLD);
+    std::string msg = rank == first ? mine : std::string(static_cast<std::size_t>(n), '\0');
+    MPI_Bcast(msg.data(), n, MPI_CHAR, first, MPI_COMM_WORLD);
+    return msg;
+#else
+    return mine;
 #endif
   }
   // Every rank's outcomes on rank 0 (as JSON text); the others get their own back.
@@ -96,8 +110,23 @@ int run_study(const std::vector<std::string>& args) {
   cfg.finish();
   const std::vector<analysis::StudyPoint> points = analysis::study_points(s);
   const Ranks ranks;
-  if (ranks.rank == 0) claim_output(*a);
-  ranks.barrier();  // the output directory exists before any rank writes a point
+  // An error on any rank ends every rank (printed once, by rank 0; exit 2) instead of a hang.
+  auto stop_together = [&ranks](const std::string& mine) {
+    const std::string e = ranks.agree(mine);
+    if (e.empty()) return false;
+    if (ranks.rank == 0) throw Error(e);
+    return true;
+  };
+  auto failure = [](auto&& f) {
+    try {
+      f();
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  std::optional<io::OutputClaim> claim;
+  if (stop_together(ranks.rank == 0 ? failure([&] { claim.emplace(claim_output(*a)); }) : "")) return 2;
   if (!a->quiet && ranks.rank == 0)
     std::cerr << "study: " << points.size() << " points of " << s.analysis << " on " << s.base
               << (ranks.size > 1 ? " over " + std::to_string(ranks.size) + " MPI ranks" : "") << "\n";
@@ -105,7 +134,9 @@ int run_study(const std::vector<std::string>& args) {
   o.threads = threads > 0 ? threads : ranks.size > 1 ? 1 : 0;  // one thread per rank unless asked
   o.quiet = a->quiet, o.command_line = a->command_line;
   if (ranks.size > 1) o.mine = [&](int id) { return id % ranks.size == ranks.rank; };
-  std::vector<analysis::PointOutcome> outcomes = ranks.gather(analysis::run_study_points(s, points, a->out_dir, o));
+  std::vector<analysis::PointOutcome> mine;
+  if (stop_together(failure([&] { mine = analysis::run_study_points(s, points, a->out_dir, o); }))) return 2;
+  std::vector<analysis::PointOutcome> outcomes = ranks.gather(std::move(mine));
   if (ranks.rank != 0) return 0;
   std::sort(outcomes.begin(), outcomes.end(), [](const auto& x, const auto& y) { return x.id < y.id; });
   const io::Json prov = io::provenance({a->command_line, a->case_path, std::nullopt, a->sets}, {s.base});

@@ -270,7 +270,7 @@ int run_validate(const std::vector<std::string>& args) {
   if (which != "hunting" && which != "forced" && which != "random")
     throw Error("--analysis '" + which + "' must be hunting, forced or random");
   analysis::require_section(c, case_path, which);
-  claim_output(*a);
+  const auto claim = claim_output(*a);
   const bool quiet = a->quiet;
   c.sim.quiet = quiet;
   if (c.random) c.random->quiet = quiet;

@@ -52,8 +52,12 @@ double uic60_depth(double y) {
 }
 
 std::vector<double> grid(double from, double to, double step, const char* what) {
-  if (!(step > 0.0) || !std::isfinite(step)) throw Error(std::string(what) + ": sampling step " + fmt(step) + " must be > 0");
-  const int n = static_cast<int>(std::ceil((to - from) / step - 1e-9));
+  // The count as a double first: a tiny step must not overflow the int (1e-9 mm gave 1.4e11).
+  const double count = std::ceil((to - from) / step - 1e-9);
+  if (!(step > 0.0) || !std::isfinite(step) || !(count <= kMaxProfilePoints))
+    throw Error(std::string(what) + ": sampling step " + fmt(step) + " mm must be > 0 and give at most " +
+                std::to_string(kMaxProfilePoints) + " points");
+  const int n = static_cast<int>(count);
   std::vector<double> v(static_cast<std::size_t>(n) + 1);
   for (int i = 0; i <= n; ++i) v[static_cast<std::size_t>(i)] = i == n ? to : from + step * i;
   return v;

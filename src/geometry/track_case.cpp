@@ -1,5 +1,6 @@
 #include "dfcont/geometry/track_case.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -9,6 +10,7 @@
 
 #include "dfcont/elements/catalog.hpp"
 #include "dfcont/error.hpp"
+#include "dfcont/io/text.hpp"
 
 namespace dfcont::geometry {
 
@@ -26,7 +28,8 @@ Profile read_named_profile(io::CaseConfig& cfg, const std::string& section, cons
                            const std::string& fallback = "") {
   const std::string name = fallback.empty() ? cfg.text(section + "." + key) : cfg.text(section + "." + key, fallback);
   const double step = cfg.num(section + ".step", 0.1);
-  cfg.require(step > 0.0 && step <= 1.0, section + ".step", step, "must be in (0, 1] mm");
+  // Below 0.01 mm the sampling is finer than any profile's tolerance and only costs memory.
+  cfg.require(step >= 0.01 && step <= 1.0, section + ".step", step, "must be in [0.01, 1] mm");
   const Orientation o{cfg.flag(section + ".z_down", false), cfg.flag(section + ".mirror", false)};
   if (name == (rail ? "uic60" : "s1002")) return rail ? uic60_rail(step) : s1002_wheel(step);
   if (name == "s1002" || name == "uic60")
@@ -49,8 +52,13 @@ TrackCase read_track_case(io::CaseConfig& cfg) {
   s.wheel_right = read_named_profile(cfg, "wheel", "profile_right", false, wheel);
   s.r0_left = cfg.num("wheel.r0");
   s.r0_right = cfg.num("wheel.r0_right", s.r0_left);
-  cfg.require(s.r0_left > 0.0, "wheel.r0", s.r0_left, "must be > 0 mm");
-  cfg.require(s.r0_right > 0.0, "wheel.r0_right", s.r0_right, "must be > 0 mm");
+  // A wheel is larger than its own profile: a smaller tape-circle radius gives negative rolling
+  // radii somewhere on the tread (r0 = 1e-9 mm ran, exit 0).
+  auto depth = [](const Profile& p) { return *std::max_element(p.z.begin(), p.z.end()) - *std::min_element(p.z.begin(), p.z.end()); };
+  cfg.require(s.r0_left > depth(s.wheel_left), "wheel.r0", s.r0_left,
+              "mm must exceed the wheel profile's height range (" + fmt(depth(s.wheel_left)) + " mm)");
+  cfg.require(s.r0_right > depth(s.wheel_right), "wheel.r0_right", s.r0_right,
+              "mm must exceed the right wheel profile's height range (" + fmt(depth(s.wheel_right)) + " mm)");
   const Profile rail = read_named_profile(cfg, "rail", "profile", true);
   const double incl = cfg.num("rail.inclination", 0.0);
   cfg.require(std::fabs(incl) < 0.2, "rail.inclination", incl, "must be a slope below 0.2 (1:40 is 0.025)");
@@ -108,11 +116,9 @@ const io::Table& contact_table_for(const std::string& path, const std::string& u
                                    const std::vector<std::string>& overrides) {
   static std::mutex m;
   static std::map<std::string, std::shared_future<io::Table>> cache;
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open geometry case");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string key = path + "\n" + unit + "\n" + text.str();
+  const auto text = io::read_file(path, io::kMaxCaseBytes, "geometry case " + path);
+  if (!text) throw Error(path + ": cannot open geometry case");
+  std::string key = path + "\n" + unit + "\n" + *text;
   for (const auto& o : overrides) key += "\n" + o;
   std::promise<io::Table> made;
   std::shared_future<io::Table> table;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <boost/program_options.hpp>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -33,9 +34,11 @@ std::string key_name(const std::string& full) {
 
 CaseConfig::CaseConfig(const std::string& path, const std::vector<std::string>& overrides) : path_(path) {
   if (!path.empty()) {
+    if (path.find('\0') != std::string::npos) throw Error("case file " + shown(path) + ": the path has a NUL byte");
     if (std::filesystem::is_directory(path)) throw Error("case file " + path + ": is a directory, not a case file");
-    std::ifstream in(path);
-    if (!in) throw Error("case file " + path + ": cannot open");
+    const auto text = read_file(path, kMaxCaseBytes, "case file " + path);
+    if (!text) throw Error("case file " + path + ": cannot open");
+    std::istringstream in(*text);
     parse(in);
   }
   apply_overrides(overrides);
@@ -57,16 +60,16 @@ void CaseConfig::parse(std::istream& in) {
   try {
     parsed = po::parse_config_file(in, po::options_description(), true);
   } catch (const po::error& e) {
-    throw Error(where() + ": " + e.what());
+    throw Error(where() + ": " + shown(e.what(), 240));
   }
   const std::string at = where();
   for (auto& o : parsed.options) {
     std::string value = o.value.empty() ? "" : std::move(o.value.front());
     reject_control(at, o.string_key, value);
     if (o.string_key.find('.') == std::string::npos)
-      throw Error(at + ": key '" + o.string_key + "' is outside any [section]");
+      throw Error(at + ": key '" + shown(o.string_key) + "' is outside any [section]");
     if (!values_.emplace(o.string_key, std::move(value)).second)
-      throw Error(at + ": key '" + o.string_key + "' is given twice");
+      throw Error(at + ": key '" + shown(o.string_key) + "' is given twice");
     order_.push_back(o.string_key);
   }
 }
@@ -74,7 +77,7 @@ void CaseConfig::parse(std::istream& in) {
 void CaseConfig::apply_overrides(const std::vector<std::string>& overrides) {
   for (const auto& ov : overrides) {
     const auto eq = ov.find('=');
-    if (eq == std::string::npos || eq == 0) throw Error("--set '" + ov + "': expected key=value");
+    if (eq == std::string::npos || eq == 0) throw Error("--set '" + shown(ov) + "': expected key=value");
     const std::string key = ov.substr(0, eq), value = ov.substr(eq + 1);
     reject_control("--set", key, value);
     if (key.find('.') != std::string::npos) {
@@ -243,6 +246,17 @@ void CaseConfig::require(bool ok, const std::string& key, double value, const st
   if (!ok) throw Error(where() + ": key '" + key + "' = " + fmt(value) + " " + what);
 }
 
+void CaseConfig::require_affordable(const std::string& key, double value, double estimate, double limit,
+                                    const std::string& units) {
+  if (estimate <= limit) return;
+  if (flag(kForceLarge, false)) return;
+  char about[32];
+  std::snprintf(about, sizeof about, "%.3g", estimate);
+  throw Error(where() + ": key '" + key + "' = " + fmt(value) + " asks for about " + about + " " + units +
+              ", above the limit of " + fmt(limit) + "; give --force-large (or " + kForceLarge +
+              " = true) to run it anyway");
+}
+
 void CaseConfig::defaulted(const std::string& key, const std::string& value) { defaults_.emplace(key, value); }
 
 std::vector<CaseConfig::KeyUse> CaseConfig::uses() const {
@@ -265,9 +279,12 @@ void CaseConfig::finish() const {
     for (const auto& k : taken_) b.push_back(key_name(k));
     return b;
   };
+  // run.force_large is asked for only when a size is above its limit; checked here otherwise.
+  if (const auto f = values_.find(kForceLarge); f != values_.end() && !parse_flag(f->second))
+    throw Error(where() + ": key '" + kForceLarge + "' = '" + shown(f->second) + "' must be true or false");
   for (const auto& k : order_)
-    if (!taken_.count(k))
-      throw Error(where() + ": unknown key '" + k + "'" + (overridden_.count(k) ? " (from --set)" : "") +
+    if (!taken_.count(k) && k != kForceLarge)
+      throw Error(where() + ": unknown key '" + shown(k) + "'" + (overridden_.count(k) ? " (from --set)" : "") +
                   did_you_mean(k, asked()));
   for (const auto& [k, v] : bare_)
     if (!bare_taken_.count(k))

@@ -1,6 +1,13 @@
 #include "dfcont/io/output.hpp"
 
+#include <atomic>
 #include <cerrno>
+#include <csignal>
+#include <cstring>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sys/file.h>
 #include <cmath>
 #include <cstdlib>
 #include <fcntl.h>
@@ -22,19 +29,94 @@ namespace fs = std::filesystem;
 namespace {
 std::string tmp_name(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
 
-// Writes the temporary file of `path`; on failure removes it and throws.
+// --- Signals. While any result set is being written a SIGINT/SIGTERM is only noted; the writer
+// looks at it between chunks, removes its temporaries and then dies of it. Otherwise the handler
+// removes the empty directories claims made (async-signal-safe calls only) and dies at once.
+std::atomic<int> pending_signal{0};
+std::atomic<int> writers{0};
+struct Slot {  // a claimed directory the claim made, for the handler
+  std::atomic<bool> used{false};
+  char lock[1024] = {}, dir[1024] = {};
+};
+Slot slots[32];
+
+[[noreturn]] void die_of(int sig) {
+  for (auto& s : slots)
+    if (s.used.load()) {
+      ::unlink(s.lock);
+      ::rmdir(s.dir);  // only when empty
+    }
+  ::signal(sig, SIG_DFL);
+  sigset_t set;  // in the handler the signal is blocked: unblock it so that it kills
+  sigemptyset(&set);
+  sigaddset(&set, sig);
+  ::sigprocmask(SIG_UNBLOCK, &set, nullptr);
+  ::raise(sig);
+  ::_exit(128 + sig);
+}
+
+void on_signal(int sig) {
+  if (writers.load() > 0) pending_signal.store(sig);
+  else die_of(sig);
+}
+
+struct Interrupted {};
+void check_interrupt() {
+  if (pending_signal.load() != 0) throw Interrupted{};
+}
+
+// Writes the temporary file of `path`, in chunks that look for a signal; on failure removes it
+// and throws.
 void write_tmp(const std::string& path, const std::string& content) {
   const std::string tmp = tmp_name(path);
   std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
   if (!out) throw Error(path + ": cannot open for writing");
-  out << content;
-  out.flush();
-  if (!out) {
+  auto fail = [&](auto&& what) {
     out.close();
     std::error_code ec;
     fs::remove(tmp, ec);
-    throw Error(path + ": write failed (disk full?)");
+    throw what;
+  };
+  constexpr std::size_t kChunk = std::size_t{1} << 20;
+  // Fault injection for the tests: a SIGTERM to itself after the first chunk of a large file.
+  static const bool term_in_write = [] {
+    const char* f = std::getenv("DFCONT_FAULT");
+    return f && std::string(f) == "sigterm-in-write";
+  }();
+  for (std::size_t at = 0; at < content.size() && out; at += kChunk) {
+    if (pending_signal.load() != 0) fail(Interrupted{});
+    out.write(content.data() + at, static_cast<std::streamsize>(std::min(kChunk, content.size() - at)));
+    if (term_in_write && at == 0 && content.size() > kChunk) ::kill(::getpid(), SIGTERM);
   }
+  out.flush();
+  if (!out) fail(Error(path + ": write failed (disk full?)"));
+}
+
+// --- Claims of this process: directory -> command line, for the stamps write_set adds.
+std::mutex claims_mutex;
+std::map<std::string, std::string>& claims() {
+  static std::map<std::string, std::string> m;
+  return m;
+}
+std::string dir_key(const fs::path& dir) {
+  std::error_code ec;
+  const fs::path p = fs::weakly_canonical(fs::absolute(dir, ec), ec);
+  return p.lexically_normal().string();
+}
+const char* const kStamp = "/.dfcont-run";
+
+// The stamp of each claimed directory a set writes into, written with it.
+std::vector<std::pair<std::string, std::string>> stamps_for(const std::vector<std::pair<std::string, std::string>>& files) {
+  std::lock_guard<std::mutex> lock(claims_mutex);
+  std::set<std::string> seen;
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& f : files) {
+    const fs::path parent = fs::path(f.first).parent_path();
+    const auto it = claims().find(dir_key(parent.empty() ? fs::path(".") : parent));
+    if (it == claims().end() || !seen.insert(it->first).second) continue;
+    out.push_back({(parent.empty() ? std::string(".") : parent.string()) + kStamp, it->second + "\n"});
+  }
+  return out;
 }
 
 // Every file of the set is complete before the first is replaced.
@@ -102,21 +184,36 @@ std::vector<std::pair<std::string, std::string>> with_pngs(const std::vector<std
 
 void write_atomic(const std::string& path, const std::string& content) { write_set({{path, content}}); }
 
-void write_set(const std::vector<std::pair<std::string, std::string>>& files) {
+void write_set(const std::vector<std::pair<std::string, std::string>>& given) {
+  std::vector<std::pair<std::string, std::string>> files = given;
+  for (auto& st : stamps_for(given)) files.push_back(std::move(st));
   std::size_t written = 0;
-  try {
-    for (; written < files.size(); ++written) write_tmp(files[written].first, files[written].second);
-  } catch (...) {
+  std::vector<std::pair<std::string, std::string>> all;
+  struct Writing {
+    Writing() { ++writers; }
+    ~Writing() { --writers; }
+  } writing;
+  auto remove_tmps = [&] {
     std::error_code ec;
     for (std::size_t i = 0; i < written; ++i) fs::remove(tmp_name(files[i].first), ec);
+    for (std::size_t i = files.size(); i < all.size(); ++i) fs::remove(tmp_name(all[i].first), ec);
+  };
+  try {
+    for (; written < files.size(); ++written) write_tmp(files[written].first, files[written].second);
+    all = files;
+    const auto pngs = with_pngs(files);
+    all.insert(all.end(), pngs.begin(), pngs.end());
+    check_interrupt();
+  } catch (const Interrupted&) {
+    remove_tmps();
+    die_of(pending_signal.load());
+  } catch (...) {
+    remove_tmps();
     throw;
   }
-  const auto pngs = with_pngs(files);
-  std::vector<std::pair<std::string, std::string>> all = files;
-  all.insert(all.end(), pngs.begin(), pngs.end());
-  rename_all(all);
+  rename_all(all);  // a few renames: the set is then whole; a signal noted meanwhile ends it after
+  if (const int sig = pending_signal.load(); sig != 0) die_of(sig);
 }
-
 
 void check_writable(const std::string& dir) {
   // The outermost directory this probe creates goes again: bad input must leave nothing behind.
@@ -142,20 +239,100 @@ void check_writable(const std::string& dir) {
   fs::remove(probe, ec);
 }
 
-void claim_output_dir(const std::string& dir, const std::string& command_line) {
+struct OutputClaim::State {
+  std::string dir, key, lock;
+  int fd = -1;
+  bool created = false;
+  Slot* slot = nullptr;
+  // Unregisters; a directory this claim made that holds nothing but the lock goes again.
+  void release() {
+    {
+      std::lock_guard<std::mutex> g(claims_mutex);
+      claims().erase(key);
+    }
+    if (slot) slot->used.store(false);
+    if (created) {
+      std::error_code ec;
+      fs::remove(lock, ec);
+      fs::remove(dir, ec);  // fails, harmlessly, unless empty
+    }
+    if (fd >= 0) ::close(fd);
+    fd = -1;
+  }
+};
+
+namespace {
+// The lock file's text: who holds it.
+std::string holder(int fd) {
+  char buf[512] = {};
+  const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+  std::string s = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "";
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+  return s.empty() ? "a run that has not said what it is" : s;
+}
+}  // namespace
+
+OutputClaim::OutputClaim(const std::string& dir, const std::string& command_line) : s_(std::make_unique<State>()) {
+  State& st = *s_;
+  std::error_code ec;
+  st.created = !fs::exists(dir, ec);
   ensure_dir(dir);
-  const std::string stamp = dir + "/.dfcont-run";
-  std::ifstream in(stamp);
-  std::string previous;
-  // A directory holding only a stamp (a run that failed before writing) may be taken over.
-  auto has_results = [&] {
-    for (const auto& e : fs::directory_iterator(dir))
-      if (e.is_regular_file() && e.path().filename().string()[0] != '.') return true;
-    return false;
-  };
-  if (in && std::getline(in, previous) && previous != command_line && has_results())
-    throw Error(dir + ": holds the results of '" + previous + "'; give this run another --out DIR (or delete the directory)");
-  write_atomic(stamp, command_line + "\n");
+  st.dir = dir, st.key = dir_key(dir), st.lock = dir + "/.dfcont-lock";
+  try {
+    st.fd = ::open(st.lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (st.fd < 0) throw Error(dir + ": cannot create its lock file: " + std::strerror(errno));
+    if (::flock(st.fd, LOCK_EX | LOCK_NB) != 0) {
+      const std::string other = holder(st.fd);
+      st.created = false;  // the other run's directory
+      throw Error(dir + ": in use by another run (" + other + "); wait for it to end or give this run another --out DIR");
+    }
+    const std::string me = "pid " + std::to_string(::getpid()) + ": " + command_line + "\n";
+    if (::ftruncate(st.fd, 0) != 0 || ::pwrite(st.fd, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size()))
+      throw Error(dir + ": cannot write its lock file: " + std::strerror(errno));
+    std::ifstream in(dir + kStamp);
+    std::string previous;
+    // A directory holding only a stamp (a run that failed before writing) may be taken over.
+    auto has_results = [&] {
+      for (const auto& e : fs::directory_iterator(dir))
+        if (e.is_regular_file() && e.path().filename().string()[0] != '.') return true;
+      return false;
+    };
+    if (in && std::getline(in, previous) && previous != command_line && has_results())
+      throw Error(dir + ": holds the results of '" + previous + "'; give this run another --out DIR (or delete the directory)");
+    {
+      std::lock_guard<std::mutex> g(claims_mutex);
+      if (!claims().emplace(st.key, command_line).second)
+        throw Error(dir + ": already claimed by this process (two outputs into one directory)");
+    }
+    if (st.created && st.lock.size() < sizeof(Slot::lock) && dir.size() < sizeof(Slot::dir))
+      for (auto& sl : slots) {
+        bool expected = false;
+        if (sl.used.load() || !sl.used.compare_exchange_strong(expected, true)) continue;
+        std::memcpy(sl.lock, st.lock.c_str(), st.lock.size() + 1);
+        std::memcpy(sl.dir, dir.c_str(), dir.size() + 1);
+        st.slot = &sl;
+        break;
+      }
+  } catch (...) {
+    st.key.clear();
+    st.release();
+    throw;
+  }
+}
+
+OutputClaim::~OutputClaim() {
+  if (s_) s_->release();
+}
+
+OutputClaim::OutputClaim(OutputClaim&&) noexcept = default;
+
+OutputClaim claim_output_dir(const std::string& dir, const std::string& command_line) { return OutputClaim(dir, command_line); }
+
+void install_signal_cleanup() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  for (int sig : {SIGINT, SIGTERM}) ::sigaction(sig, &sa, nullptr);
 }
 
 void ensure_dir(const std::string& dir) {

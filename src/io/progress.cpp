@@ -4,31 +4,19 @@
 #include <cstdio>
 #include <utility>
 #include <iostream>
-#include <mutex>
 
 namespace dfcont::io {
 
 namespace {
-std::mutex sink_mutex;
-std::function<void(const ProgressEvent&)>& current_sink() {
-  static std::function<void(const ProgressEvent&)> sink;
-  return sink;
-}
-std::function<void(const ProgressEvent&)> sink_now() {
-  std::lock_guard<std::mutex> lock(sink_mutex);
-  return current_sink();
-}
+thread_local std::shared_ptr<const ProgressSinkFn> this_thread_sink;
 }  // namespace
 
-ProgressSink::ProgressSink(std::function<void(const ProgressEvent&)> sink) {
-  std::lock_guard<std::mutex> lock(sink_mutex);
-  previous_ = std::exchange(current_sink(), std::move(sink));
-}
+ProgressSink::ProgressSink(std::shared_ptr<const ProgressSinkFn> sink)
+    : previous_(std::exchange(this_thread_sink, std::move(sink))) {}
 
-ProgressSink::~ProgressSink() {
-  std::lock_guard<std::mutex> lock(sink_mutex);
-  current_sink() = std::move(previous_);
-}
+ProgressSink::~ProgressSink() { this_thread_sink = std::move(previous_); }
+
+std::shared_ptr<const ProgressSinkFn> ProgressSink::current() { return this_thread_sink; }
 
 Progress::Progress(std::string label, int total, bool quiet, double every)
     : label_(std::move(label)), total_(total), quiet_(quiet), every_(every), t0_(std::chrono::steady_clock::now()) {}
@@ -42,12 +30,14 @@ std::string duration_text(double s) {
 }
 
 void Progress::step(int done, const std::string& what) {
-  if (quiet_) return;
+  const ProgressSinkFn* sink = this_thread_sink.get();
+  if (quiet_ && !sink) return;
   const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-  if (const auto sink = sink_now()) {
-    sink({label_, what, done, total_, t, done < total_ && done > 0 ? t / done * (total_ - done) : -1.0});
-    return;
+  if (sink) {
+    sink->fn({label_, what, done, total_, t, done < total_ && done > 0 ? t / done * (total_ - done) : -1.0, quiet_});
+    if (sink->replaces_stderr) return;
   }
+  if (quiet_) return;
   if (done < total_ && t - last_ < every_) return;
   last_ = t;
   std::string line = label_ + ": " + std::to_string(done) + "/" + std::to_string(total_);

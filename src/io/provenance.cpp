@@ -1,4 +1,5 @@
 #include "dfcont/io/provenance.hpp"
+#include "dfcont/io/text.hpp"
 
 #include <chrono>
 #include <cstdint>
@@ -20,12 +21,7 @@ std::string fnv1a64(const std::string& bytes) {
 }
 
 namespace {
-std::string file_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string file_bytes(const std::string& path) { return read_file(path, kMaxTableBytes, path).value_or(""); }
 
 std::string utc_now() {
   const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());

@@ -68,6 +68,26 @@ struct Pt {
 };
 using Polyline = std::vector<Pt>;
 
+// Consecutive points within a quarter pixel in x keep their first, lowest, highest and last:
+// the drawing is the same, and a 10^7-sample history is not a 300 MB file.
+Polyline thinned(const Polyline& line, double width_px) {
+  if (static_cast<double>(line.size()) < 8.0 * width_px) return line;
+  Polyline out;
+  for (std::size_t i = 0; i < line.size();) {
+    const double col = std::floor(4.0 * line[i].x);
+    std::size_t j = i, lo = i, hi = i;
+    for (; j < line.size() && std::floor(4.0 * line[j].x) == col; ++j) {
+      if (line[j].y < line[lo].y) lo = j;
+      if (line[j].y > line[hi].y) hi = j;
+    }
+    const std::size_t keep[4] = {i, std::min(lo, hi), std::max(lo, hi), j - 1};
+    for (std::size_t n = 0; n < 4; ++n)
+      if (n == 0 || keep[n] != keep[n - 1]) out.push_back(line[keep[n]]);
+    i = j;
+  }
+  return out;
+}
+
 // A tick: its position (in axis units: log10 of the value on a log axis) and label.
 struct Tick {
   double at;
@@ -239,12 +259,12 @@ std::string SvgPlot::str() const {
     for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
       const double tx = fx(s.x[i]), ty = fy(s.y[i]);
       if (!std::isfinite(tx) || !std::isfinite(ty)) {
-        if (!cur.empty()) lines[k].push_back(cur), cur.clear();
+        if (!cur.empty()) lines[k].push_back(s.markers ? cur : thinned(cur, pw)), cur.clear();
         continue;
       }
       cur.push_back({X(tx), Y(panel_of(s.panel), ty)});
     }
-    if (!cur.empty()) lines[k].push_back(cur);
+    if (!cur.empty()) lines[k].push_back(s.markers ? cur : thinned(cur, pw));
   }
 
   // Does a box in panel p cover anything drawn there (data, markers, arrows, reference lines,

@@ -37,8 +37,9 @@ const std::vector<double>& Table::column(const std::string& name) const {
 }
 
 Table read_table(const std::string& path, const std::vector<std::string>& text_columns) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open table file");
+  const auto bytes = read_file(path, kMaxTableBytes, path + " (a table file)");
+  if (!bytes) throw Error(path + ": cannot open table file");
+  std::istringstream in(*bytes);
   Table t;
   t.source = path;
   std::string line;

@@ -8,6 +8,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 
 namespace dfcont::io {
 
@@ -29,20 +30,60 @@ bool parse_double(const std::string& s, double& out) {
   return end == last;
 }
 
-std::string shown(const std::string& s) {
-  constexpr std::size_t kMax = 80;
+namespace {
+// Length of the well-formed UTF-8 sequence at s[i], 0 when the bytes there are not one.
+std::size_t utf8_length(const std::string& s, std::size_t i) {
+  const unsigned char c = static_cast<unsigned char>(s[i]);
+  const std::size_t n = c >= 0xf0 && c <= 0xf4 ? 4 : c >= 0xe0 ? 3 : c >= 0xc2 && c < 0xe0 ? 2 : 0;
+  if (n == 0 || i + n > s.size()) return 0;
+  if (c == 0xc2 && static_cast<unsigned char>(s[i + 1]) < 0xa0) return 0;  // C1 controls
+  for (std::size_t k = 1; k < n; ++k)
+    if ((static_cast<unsigned char>(s[i + k]) & 0xc0) != 0x80) return 0;
+  return n;
+}
+
+void escape(std::string& out, unsigned char c) {
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "\\x%02x", c);
+  out += buf;
+}
+}  // namespace
+
+// Control bytes and bytes outside well-formed UTF-8 (a binary file's 0x9b is a terminal's CSI)
+// are escaped, so a message never drives the terminal.
+std::string shown(const std::string& s, std::size_t kMax) {
   std::string out;
-  for (std::size_t i = 0; i < s.size() && i < kMax; ++i) {
+  for (std::size_t i = 0; i < s.size() && i < kMax;) {
     const unsigned char c = static_cast<unsigned char>(s[i]);
     if (c < 0x20 || c == 0x7f) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", c);
-      out += buf;
-    } else {
+      escape(out, c);
+      ++i;
+    } else if (c < 0x80) {
       out += static_cast<char>(c);
+      ++i;
+    } else if (const std::size_t n = utf8_length(s, i); n > 0) {
+      out.append(s, i, n);
+      i += n;
+    } else {
+      escape(out, c);
+      ++i;
     }
   }
   if (s.size() > kMax) out += "... (" + std::to_string(s.size()) + " bytes)";
+  return out;
+}
+
+std::optional<std::string> read_file(const std::string& path, std::size_t max_bytes, const std::string& label) {
+  // The OS would open the path cut at the NUL: another file than the one named.
+  if (path.find('\0') != std::string::npos) throw Error(shown(label) + ": the path has a NUL byte");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::string out;
+  char buf[1 << 16];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    out.append(buf, static_cast<std::size_t>(in.gcount()));
+    if (out.size() > max_bytes) throw Error(label + ": larger than " + std::to_string(max_bytes >> 20) + " MiB");
+  }
   return out;
 }
 

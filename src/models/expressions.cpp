@@ -24,10 +24,7 @@ using io::trim;
 KeyLocator::KeyLocator(const std::string& path) : path_(path) {
   // One read and views into it: a vehicle case has hundreds of lines, and copies of each line
   // and its parts were a twentieth of the whole load.
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream read;
-  if (in) read << in.rdbuf();
-  const std::string text = read.str();
+  const std::string text = io::read_file(path, io::kMaxCaseBytes, "case file " + path).value_or("");
   std::string section;
   std::size_t at = 0;
   for (int no = 1; at < text.size(); ++no) {

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <vector>
 
 #include "dfcont/error.hpp"
@@ -313,9 +314,13 @@ void Integrator::advance(double t_out, bool stop_exactly) {
       continue;
     }
     if (flag == CV_TSTOP_RETURN) break;
-    if (flag < 0)
-      throw Error("CVODES failed at t = " + fmt(t_) + " (flag " + std::to_string(flag) + ": " +
-                  CVodeGetReturnFlagName(flag) + ")");
+    if (flag < 0) {
+      // SUNDIALS mallocs the name; the caller frees it (24 bytes leaked per failure before).
+      char* name = CVodeGetReturnFlagName(flag);
+      const std::string text = name ? name : "?";
+      std::free(name);
+      throw Error("CVODES failed at t = " + fmt(t_) + " (flag " + std::to_string(flag) + ": " + text + ")");
+    }
   }
   sens_stale_ = impl_->yS != nullptr;
 }

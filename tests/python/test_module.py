@@ -248,6 +248,58 @@ def test_write_gives_the_clis_files_and_never_clobbers_another_run(tmp_path):
     assert_same_record(rec, mine, "branch")
     assert json.load(open(mine / "summary.json"))["provenance"]["command_line"].startswith("python:")
     theirs = tmp_path / "theirs"
-    cli(["hunting", case("rayleigh"), "--out", str(theirs)], tmp_path)
+    cli(["hunting", case("wheelset_deadband"), "--out", str(theirs)], tmp_path)
     with pytest.raises(dfcont.Error, match="theirs"):
         rec.write(str(theirs))
+
+
+def test_progress_callbacks_on_two_threads_stay_their_own():
+    # Issue 42 item 2: one process-global sink; each thread got the other's events and a later
+    # call with progress=True crashed on a sink already gone.
+    seen = {0: [], 1: []}
+    errors = []
+
+    def work(k):
+        try:
+            dfcont.Case(case("rayleigh")).shoot(progress=lambda e: seen[k].append(threading.get_ident()))
+        except Exception as e:  # pragma: no cover - reported below
+            errors.append(e)
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in (0, 1)]
+    idents = []
+    for t in threads:
+        t.start()
+    for t in threads:
+        idents.append(t.ident)
+        t.join()
+    assert not errors
+    for k in (0, 1):
+        assert seen[k], "no events for thread %d" % k
+        assert set(seen[k]) == {idents[k]}
+    dfcont.Case(case("rayleigh")).shoot(progress=True)  # crashed before
+
+
+def test_a_path_with_a_nul_is_refused():
+    # Issue 42 item 9: the path was cut at the NUL and another file opened.
+    with pytest.raises(dfcont.Error, match="NUL byte"):
+        dfcont.Case(case("wheelset_deadband") + "\0junk")
+
+
+def test_simulate_above_the_size_limit_needs_force_large():
+    with pytest.raises(dfcont.Error, match="force_large=True"):
+        dfcont.Case(case("wheelset_deadband")).simulate(samples=10000000)
+
+
+def test_ctrl_c_stops_a_run_without_a_progress_callback():
+    # Issue 42 (weak list): Ctrl-C waited for the whole computation unless a callback was given;
+    # every progress step now looks for it.
+    import signal
+    import time
+
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    t0 = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        dfcont.Case(case("duffing_softening")).validate(points=40)
+    timer.join()
+    assert time.monotonic() - t0 < 5.0

@@ -17,6 +17,8 @@ struct SimulateOptions {
   double frequency = 0.0;      // rad/s of the input, with amplitude (0: unforced)
   double amplitude = 0.0;      // input amplitude A_R, in the input units
   bool quiet = false;
+  bool force_large = false;    // more than kMaxValues output values
+  static constexpr double kMaxValues = 5e7;
   bool cli = true;             // errors name options as --t-end (CLI) or t_end (Python)
   // Errors name the option, its value and the range allowed.
   void check(const model::Model& m) const;

@@ -39,6 +39,7 @@ struct CaseArgs {
   std::string command_line;  // as typed, for the output directory's stamp
   std::vector<std::string> sets;
   bool quiet = false;
+  bool force_large = false;  // --force-large, also passed to the case as run.force_large = true
   boost::program_options::variables_map vm;
 };
 // Adds --help, --set, --out and --quiet to `own`, parses, and prints `own` with `help_tail`
@@ -48,7 +49,7 @@ std::optional<CaseArgs> parse_case_args(const std::string& command, const std::v
 
 // Claims the output directory once the case has been read (so bad input is reported as such):
 // a directory another command line wrote is never silently replaced.
-void claim_output(const CaseArgs& a);
+[[nodiscard]] io::OutputClaim claim_output(const CaseArgs& a);
 
 // --harmonics H and --samples N (harmonic balance instead of the first-harmonic DF); after
 // parsing, harmonic_sets() turns them into SECTION.harmonics / SECTION.samples overrides.

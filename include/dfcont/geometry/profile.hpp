@@ -29,6 +29,9 @@ Profile make_profile(std::vector<double> y, std::vector<double> z, Orientation o
 // A CSV table: columns named y and z (or y_mm, z_mm), else the first two.
 Profile read_profile(const std::string& path, Orientation o, bool rail);
 
+// Most points an analytic profile is sampled at (130 mm at 0.01 mm is 13 001).
+inline constexpr int kMaxProfilePoints = 200000;
+
 // The S1002 wheel (sections A-H, ../shared/data/profiles/s1002_coefficients.csv) sampled every
 // `step` mm over its range -70 <= y <= 60.
 Profile s1002_wheel(double step = 0.1);

@@ -43,6 +43,11 @@ class CaseConfig {
   std::vector<std::pair<std::string, std::string>> take_section_in_order(const std::string& section);
   // A relation a value must satisfy: throws "<file>: key 'KEY' = VALUE WHAT" when !ok.
   void require(bool ok, const std::string& key, double value, const std::string& what) const;
+  // A size whose cost `estimate` (in `units`, e.g. "knot steps") is above `limit` is refused
+  // with the estimate, unless the case sets run.force_large = true (the CLI's --force-large).
+  void require_affordable(const std::string& key, double value, double estimate, double limit,
+                          const std::string& units);
+  static constexpr const char* kForceLarge = "run.force_large";
   // Throws if any key of the file or any override was not taken.
   void finish() const;
   // Every key the readers asked for that has a value: given (file or --set) or their default.

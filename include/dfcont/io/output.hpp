@@ -19,10 +19,31 @@ void write_set(const std::vector<std::pair<std::string, std::string>>& files);
 // directory it had to make is removed again, so bad input leaves nothing (the run makes it when
 // it claims it).
 void check_writable(const std::string& dir);
-// Claims `dir` for one run: a stamp file records the command line that writes there; a directory
-// stamped by a different command line is never silently replaced (error naming both). The same
-// command line may rerun into its own directory.
-void claim_output_dir(const std::string& dir, const std::string& command_line);
+// Claims `dir` for one run while the handle lives: an advisory lock (flock on DIR/.dfcont-lock,
+// released by the OS if the process dies) refuses a second run at once, naming it; a directory
+// stamped by a different command line is never silently replaced (error naming both), while the
+// same command line may rerun into its own directory. The stamp (DIR/.dfcont-run) is written with
+// each result set written into DIR, never before. A directory the claim made that got nothing is
+// removed when the handle goes (bad input found late leaves nothing behind).
+class OutputClaim {
+ public:
+  OutputClaim(const std::string& dir, const std::string& command_line);
+  ~OutputClaim();
+  OutputClaim(OutputClaim&&) noexcept;
+  OutputClaim(const OutputClaim&) = delete;
+  OutputClaim& operator=(const OutputClaim&) = delete;
+  OutputClaim& operator=(OutputClaim&&) = delete;
+
+ private:
+  struct State;
+  std::unique_ptr<State> s_;
+};
+[[nodiscard]] OutputClaim claim_output_dir(const std::string& dir, const std::string& command_line);
+
+// SIGINT and SIGTERM end the process as before (killed by the signal, 130/143 to a shell), but
+// first: temporaries of a result set being written are removed (the old set stays), and empty
+// directories a claim made are removed. For the CLI; the Python module leaves signals to Python.
+void install_signal_cleanup();
 // Creates the directory (and parents); error names it.
 void ensure_dir(const std::string& dir);
 

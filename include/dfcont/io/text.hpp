@@ -13,10 +13,16 @@ namespace dfcont::io {
 bool parse_double(const std::string& s, double& out);
 // A case file's boolean: true, yes, on, 1 or false, no, off, 0; nothing for any other text.
 std::optional<bool> parse_flag(const std::string& s);
-// `s` for an error message: control bytes as \xNN, at most 80 characters ("... (N bytes)").
-std::string shown(const std::string& s);
+// `s` for an error message: control bytes and bytes outside well-formed UTF-8 as \xNN, at most
+// `max_bytes` bytes ("... (N bytes)").
+std::string shown(const std::string& s, std::size_t max_bytes = 80);
 // Position (1-based) of the first control byte (below 0x20 but tab, or 0x7f), 0 when none.
 std::size_t control_byte(const std::string& s);
+// Limits of the files a reader takes whole (a device such as /dev/zero never ends).
+inline constexpr std::size_t kMaxCaseBytes = std::size_t{16} << 20, kMaxTableBytes = std::size_t{256} << 20;
+// The bytes of a file, nothing when it cannot be opened; above `max_bytes` an error
+// "<label>: larger than N MiB" (label names the file and what it should be).
+std::optional<std::string> read_file(const std::string& path, std::size_t max_bytes, const std::string& label);
 // `s` without leading and trailing spaces, tabs and carriage returns.
 std::string trim(const std::string& s);
 // Same as a view into s (no copy).
