@@ -3,20 +3,41 @@
 # sanitizers (the Monte Carlo, sweep and ramp tests are left out: minutes there, and they run in
 # the Release suite, as do the wheelsets' harmonic-balance convergence to H = 15 and 23, 5 min
 # there (the Duffing, half-car and forced-wheelset ones stay), and the 231-locus grid behind the optimiser's check; the install test builds an uninstrumented consumer and the plot test runs every shipped case, Release only), then a fixed number of fuzzer executions of the case loader from the
-# shipped cases with a dictionary of their keys. Any sanitizer report or fuzzer finding fails.
+# shipped cases with a dictionary of their keys, and of every other input language (below). Any
+# sanitizer report or fuzzer finding fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ ! -f build-san/CMakeCache.txt ]; then
   CXX=clang++-14 cmake -S . -B build-san -DCMAKE_BUILD_TYPE=None "-DCMAKE_CXX_FLAGS=-O1 -gline-tables-only" -DDFCONT_FUZZ=ON
 fi
-cmake --build build-san -j"$(nproc)" --target dfcont_tests dfcont_cli dfcont_fuzz_case
+cmake --build build-san -j"$(nproc)" --target dfcont_tests dfcont_cli dfcont_fuzz_case dfcont_fuzz_study dfcont_fuzz_table dfcont_fuzz_argv
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1
 ctest --test-dir build-san --output-on-failure -j"$(nproc)" \
   -E 'MonteCarlo|^Validation\.|Random\.LyapunovAndFrequencyDomain|Random\.ContinuationInSpeed|Readme\.FreightCarRandom|Random\.AStartWithTheFrictionStuck|Random\.StuckFrictionBreaksAway|Golden\.RandomSigmas|Design\.OptimumIsTheBestPointOfAFineGrid|^Install\.|Plots\.AreFitForAReport|Schemas\.EveryKind|HarmonicBalance\.Section422Wheelset|HarmonicBalance\.WheelsetCriticalSpeed'
-runs=${DFCONT_FUZZ_RUNS:-20000}
-corpus=$(mktemp -d)
-trap 'rm -rf "$corpus"' EXIT
-cp tests/fuzz/corpus/* "$corpus/"
-(cd "$corpus" && "$OLDPWD/build-san/dfcont_fuzz_case" -runs="$runs" -max_len=20000 -seed=1 \
-  -dict="$OLDPWD/tests/fuzz/case.dict" -artifact_prefix="$OLDPWD/build-san/fuzz-finding-" "$corpus" 2>&1 | tail -n 3)
-echo "sanitize: $runs fuzzer executions of the case loader, no finding"
+# Every input language, each from seeds of the shipped inputs: case files (the built-in models
+# and matrices), the vehicle language (bodies, connections, expressions), study files, point
+# tables and profiles, the argument vector. A finding is kept as build-san/fuzz-finding-*.
+runs=${DFCONT_FUZZ_RUNS:-20000} runs_other=${DFCONT_FUZZ_RUNS_OTHER:-10000}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+# The keys and section names of some inputs, as a libFuzzer dictionary.
+dict_of() { grep -ohE '^\[[^]]+\]|^[A-Za-z_][A-Za-z0-9_.]* *=' "$@" | sed 's/ *=$/ =/' | sort -u | sed 's/.*/"&"/'; }
+fuzz() {  # NAME TARGET RUNS DICT SEED...
+  local name=$1 target=$2 n=$3 dict=$4
+  shift 4
+  mkdir -p "$work/$name"
+  cp "$@" "$work/$name/"
+  (cd "$work/$name" && "$OLDPWD/build-san/$target" -runs="$n" -max_len=20000 -seed=1 ${dict:+-dict="$dict"} \
+    -artifact_prefix="$OLDPWD/build-san/fuzz-finding-$name-" . 2>&1 | tail -n 2)
+  echo "sanitize: $n fuzzer executions of the $name language, no finding"
+}
+vehicle=(cases/freight_car_light.ini cases/freight_car_loaded.ini cases/freight_car_light_friction.ini
+         cases/vehicle_wheelset.ini cases/rock_and_roll.ini cases/rock_and_roll_halfcar.ini)
+dict_of "${vehicle[@]}" > "$work/vehicle.dict"
+sed -e 's|^base = .*|base = wheelset_deadband.ini|' -e '/^lookup/d' -e '/kpsi/d' tests/data/study/study_small.ini > "$work/study_small.ini"
+dict_of cases/study_chapter5.ini "$work/study_small.ini" > "$work/study.dict"
+fuzz case dfcont_fuzz_case "$runs" "$PWD/tests/fuzz/case.dict" tests/fuzz/corpus/*
+fuzz vehicle dfcont_fuzz_case "$runs_other" "$work/vehicle.dict" "${vehicle[@]}"
+fuzz study dfcont_fuzz_study "$runs_other" "$work/study.dict" cases/study_chapter5.ini "$work/study_small.ini"
+fuzz table dfcont_fuzz_table "$runs_other" "" cases/data/*.csv cases/data/profiles/*.csv
+fuzz argv dfcont_fuzz_argv "$runs_other" "" tests/fuzz/argv/*
