@@ -35,6 +35,19 @@ struct PyRecord {
   io::Json provenance;
 };
 
+// An argument as T, or a TypeError naming it and what it must be (pybind11 says only "Unable to
+// cast Python instance to C++ type").
+template <class T>
+T arg(const py::handle& v, const char* name, const char* expected) {
+  try {
+    return v.cast<T>();
+  } catch (const py::cast_error&) {
+  } catch (const py::type_error&) {
+  }
+  throw py::type_error(std::string(name) + " must be " + expected + ", not " +
+                       py::str(py::type::of(v).attr("__name__")).cast<std::string>());
+}
+
 // --set overrides from Python: {"V": 120, "hunting.A_max": 0.5}, ["V=120"], or "V=120".
 std::string override_value(const py::handle& v) {
   if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "true" : "false";
@@ -55,7 +68,7 @@ std::vector<std::string> overrides_from(const py::object& set) {
   } else if (py::isinstance<py::str>(set)) {
     out.push_back(set.cast<std::string>());
   } else {
-    for (const auto& item : set.cast<py::sequence>()) out.push_back(py::str(item).cast<std::string>());
+    for (const auto& item : arg<py::sequence>(set, "set", "a dict, a str or a list of str")) out.push_back(py::str(item).cast<std::string>());
   }
   return out;
 }
@@ -318,7 +331,7 @@ PYBIND11_MODULE(_dfcont, m) {
         std::vector<std::string> extra = harmonic_sets("hunting", harmonics, samples);
         std::optional<analysis::SavedRow> row;
         if (!start.is_none()) {
-          row = analysis::read_saved_row(start.cast<std::string>());
+          row = analysis::read_saved_row(arg<std::string>(start, "start", "a str"));
           const auto held = analysis::restart_overrides(*row, p.cs().model.parameter());
           extra.insert(extra.end(), held.begin(), held.end());
         }
@@ -356,26 +369,26 @@ PYBIND11_MODULE(_dfcont, m) {
         analysis::DesignOptions d = p.cs().design.value_or(analysis::DesignOptions{});
         if (py::isinstance<py::dict>(vary)) {
           d.vary.clear();
-          for (const auto& [k, v] : vary.cast<py::dict>()) {
-            const auto lh = v.cast<std::vector<double>>();
+          for (const auto& [k, v] : arg<py::dict>(vary, "vary", "a dict or a list of str")) {
+            const auto lh = arg<std::vector<double>>(v, "a vary range", "(lo, hi) numbers");
             if (lh.size() != 2) throw Error("vary['" + k.cast<std::string>() + "'] must be (lo, hi)");
             d.vary.push_back(analysis::parse_vary(k.cast<std::string>() + "=[" + fmt(lh[0]) + "," + fmt(lh[1]) + "]", "vary"));
           }
         } else if (!vary.is_none()) {
           std::string all;
-          for (const auto& v : vary.cast<std::vector<std::string>>()) all += (all.empty() ? "" : ",") + v;
+          for (const auto& v : arg<std::vector<std::string>>(vary, "vary", "a dict or a list of str")) all += (all.empty() ? "" : ",") + v;
           d.vary = analysis::parse_vary_list(all, "vary");
         }
         if (!constraints.is_none()) {
           d.constraints.clear();
-          for (const auto& c : constraints.cast<std::vector<std::string>>()) d.constraints.push_back(analysis::parse_constraint(c, "constraints"));
+          for (const auto& c : arg<std::vector<std::string>>(constraints, "constraints", "a list of str")) d.constraints.push_back(analysis::parse_constraint(c, "constraints"));
         }
         if (!goal.is_none()) {
-          const std::string g = goal.cast<std::string>();
+          const std::string g = arg<std::string>(goal, "goal", "a str");
           if (g != "maximize" && g != "minimize") throw Error("goal '" + g + "' must be maximize or minimize");
           d.maximize = g == "maximize";
         }
-        if (!tol.is_none()) d.tol = tol.cast<double>();
+        if (!tol.is_none()) d.tol = arg<double>(tol, "tol", "a number");
         d.quiet = quiet_for(progress);
         auto r = run(progress, [&] { return analysis::optimize_design(p.cs().model, *p.cs().hunting, d); });
         return p.record(std::move(r), "optimize()", p.cs().model);
@@ -386,7 +399,7 @@ PYBIND11_MODULE(_dfcont, m) {
       .def("forced", [](const PyCase& p, const py::object& sweep, const py::object& harmonics, const py::object& samples,
                         const py::object& progress) {
         std::vector<std::string> extra = harmonic_sets("forced", harmonics, samples);
-        if (!sweep.is_none()) extra.push_back("forced.sweep=" + sweep.cast<std::string>());
+        if (!sweep.is_none()) extra.push_back("forced.sweep=" + arg<std::string>(sweep, "sweep", "a str"));
         analysis::Case c = extra.empty() ? p.cs() : p.read(extra);
         require(c, p, "forced");
         c.forced->quiet = quiet_for(progress);
@@ -419,7 +432,7 @@ PYBIND11_MODULE(_dfcont, m) {
       .def("shoot", [](const PyCase& p, const py::object& which, int segments, const std::string& derivatives,
                        double rtol, int max_points, const py::object& progress) {
         analysis::Case c = p.cs();
-        const std::string a = which.is_none() ? (c.hunting ? "hunting" : "forced") : which.cast<std::string>();
+        const std::string a = which.is_none() ? (c.hunting ? "hunting" : "forced") : arg<std::string>(which, "analysis", "a str or None");
         if (a != "hunting" && a != "forced") throw Error("analysis '" + a + "' must be hunting or forced");
         require(c, p, a);
         analysis::ShootOptions so;
@@ -445,7 +458,7 @@ PYBIND11_MODULE(_dfcont, m) {
         analysis::SimulateOptions so;
         so.cli = false, so.force_large = force_large;
         so.t_end = t_end, so.frequency = frequency, so.amplitude = amplitude, so.samples = samples;
-        if (!y0.is_none()) so.y0 = y0.cast<std::vector<double>>();
+        if (!y0.is_none()) so.y0 = arg<std::vector<double>>(y0, "y0", "a list of numbers");
         so.quiet = quiet_for(progress);
         const analysis::TimeHistory h = run(progress, [&] { return analysis::simulate_case(p.cs(), so); });
         return time_history(h, p.cs().model);
@@ -455,7 +468,7 @@ PYBIND11_MODULE(_dfcont, m) {
          "dofs, dof_units, events, steps")
       .def("validate", [](const PyCase& p, const py::object& which, int points, const py::object& progress) {
         analysis::Case c = p.cs();
-        const std::string a = which.is_none() ? (c.hunting ? "hunting" : c.forced ? "forced" : "random") : which.cast<std::string>();
+        const std::string a = which.is_none() ? (c.hunting ? "hunting" : c.forced ? "forced" : "random") : arg<std::string>(which, "analysis", "a str or None");
         if (a != "hunting" && a != "forced" && a != "random") throw Error("analysis '" + a + "' must be hunting, forced or random");
         require(c, p, a);
         if (points < 1 || points > 1000) throw Error("points = " + std::to_string(points) + " must be in [1, 1000]");

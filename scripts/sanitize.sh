@@ -1,10 +1,8 @@
 #!/usr/bin/env bash
-# ASan + UBSan and libFuzzer (clang, build-san): the fast part of the test suite under the
-# sanitizers (the Monte Carlo, sweep and ramp tests are left out: minutes there, and they run in
-# the Release suite, as do the wheelsets' harmonic-balance convergence to H = 15 and 23, 5 min
-# there (the Duffing, half-car and forced-wheelset ones stay), and the 231-locus grid behind the optimiser's check; the install test builds an uninstrumented consumer and the plot test runs every shipped case, Release only), then a fixed number of fuzzer executions of the case loader from the
-# shipped cases with a dictionary of their keys, and of every other input language (below). Any
-# sanitizer report or fuzzer finding fails.
+# ASan + UBSan and libFuzzer (clang, build-san): the tests labelled "fast" under the sanitizers
+# (tests/CMakeLists.txt labels the minutes-long ones "slow" and the uninstrumented-only ones
+# "release"; both run in the Release suite), then fuzzing of every input language from the
+# shipped inputs. Any sanitizer report or fuzzer finding fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ ! -f build-san/CMakeCache.txt ]; then
@@ -12,8 +10,7 @@ if [ ! -f build-san/CMakeCache.txt ]; then
 fi
 cmake --build build-san -j"$(nproc)" --target dfcont_tests dfcont_cli dfcont_fuzz_case dfcont_fuzz_study dfcont_fuzz_table dfcont_fuzz_argv
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1
-ctest --test-dir build-san --output-on-failure -j"$(nproc)" \
-  -E 'MonteCarlo|^Validation\.|Random\.LyapunovAndFrequencyDomain|Random\.ContinuationInSpeed|Readme\.FreightCarRandom|Random\.AStartWithTheFrictionStuck|Random\.StuckFrictionBreaksAway|Golden\.RandomSigmas|Design\.OptimumIsTheBestPointOfAFineGrid|^Install\.|Plots\.AreFitForAReport|Schemas\.EveryKind|HarmonicBalance\.Section422Wheelset|HarmonicBalance\.WheelsetCriticalSpeed'
+ctest --test-dir build-san --output-on-failure -j"$(nproc)" -L fast  # tests/CMakeLists.txt labels the rest slow or release
 # Every input language, each from seeds of the shipped inputs: case files (the built-in models
 # and matrices), the vehicle language (bodies, connections, expressions), study files, point
 # tables and profiles, the argument vector. A finding is kept as build-san/fuzz-finding-*.

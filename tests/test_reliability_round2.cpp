@@ -248,3 +248,26 @@ TEST(Reliability2, ProgressSinksBelongToTheThreadThatInstalledThem) {
   }).join();
   EXPECT_EQ(got, 1);
 }
+
+TEST(Reliability2, AFullDiskWhileThePngIsRenderedFailsTheSetAndKeepsTheOldOne) {
+  // Weak list: the PNG's write failing on a full disk gave exit 0, deleted the old PNG and
+  // blamed rsvg-convert. A 32 kB tmpfs holds the CSV and SVG of a small df table, not the PNG.
+  if (std::system("command -v rsvg-convert >/dev/null 2>&1") != 0) GTEST_SKIP() << "no rsvg-convert";
+  const fs::path dir = scratch("full");
+  if (std::system(("mount -t tmpfs -o size=32k tmpfs " + dir.string() + " 2>/dev/null").c_str()) != 0)
+    GTEST_SKIP() << "cannot mount a small tmpfs here";
+  std::ofstream(dir / "df.png") << "OLD";
+  std::string err;
+  const int rc = test::cli("df deadband --set K=3 --set delta=1 --points 20 --quiet --out " + dir.string(), &err);
+  std::string old;
+  std::getline(std::ifstream(dir / "df.png"), old);  // closed before the unmount
+  const int tmps = temporaries(dir);
+  const bool csv = fs::exists(dir / "df.csv");
+  EXPECT_EQ(std::system(("umount " + dir.string()).c_str()), 0);
+  EXPECT_EQ(rc, 2) << err;
+  EXPECT_NE(err.find("disk full"), std::string::npos) << err;
+  EXPECT_EQ(old, "OLD");
+  EXPECT_EQ(tmps, 0);
+  EXPECT_FALSE(csv);  // the set is written whole or not at all
+  fs::remove_all(dir);
+}

@@ -81,6 +81,36 @@ TEST(Study, RunsEveryPointRecordsFailuresAndReusesCompletePoints) {
   fs::remove_all(out);
 }
 
+TEST(Study, AnEditedStudyRecomputesItsChangedPointsAndRereadsNoBrokenSummary) {
+  // Issue 42 (weak list): rerun after an edit, the changed points failed (their directories'
+  // stamps refused them) with exit 0; a point summary without its plot key was exit 3.
+  const fs::path dir = fs::temp_directory_path() / ("dfcont_study_edit_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto write_study = [&](const std::string& friction) {
+    std::ofstream(dir / "s.ini") << "[study]\nbase = " << DFCONT_SOURCE_DIR << "/cases/wheelset_deadband.ini\n"
+                                 << "analysis = hunting\n[grid]\nF0y = " << friction << "\n[set]\nwheelset.F0y = {F0y}\n";
+  };
+  const std::string run = "study " + (dir / "s.ini").string() + " --threads 1 --quiet --out " + (dir / "out").string();
+  write_study("2000, 4000");
+  std::string err;
+  ASSERT_EQ(cli(run, &err), 0) << err;
+  write_study("2000, 3000");  // point 1 changes
+  ASSERT_EQ(cli(run, &err), 0) << err;
+  auto j = read_json(dir / "out" / "study.json");
+  EXPECT_EQ(j["points"][0]["status"], "reused");
+  EXPECT_EQ(j["points"][1]["status"], "ok") << j["points"][1]["reason"];
+  // Point 0's summary loses its plot spec: it is computed again, not an internal error.
+  auto summary = read_json(dir / "out" / "points" / "000" / "summary.json");
+  summary.erase("plot");
+  std::ofstream(dir / "out" / "points" / "000" / "summary.json") << summary.dump();
+  ASSERT_EQ(cli(run, &err), 0) << err;
+  j = read_json(dir / "out" / "study.json");
+  EXPECT_EQ(j["points"][0]["status"], "ok");
+  EXPECT_EQ(j["points"][1]["status"], "reused");
+  fs::remove_all(dir);
+}
+
 TEST(Study, BadStudyFilesNameWhatIsWrong) {
   EXPECT_TRUE(throws_with([] { analysis::study_points(small({"set.hunting.p_max={nope}"})); }, {"nope", "F0y", "p_max"}));
   EXPECT_TRUE(throws_with([] { small({"grid.F0y=1,2,3", "study.combine=zip"}); }, {"zip", "F0y", "p_max"}));

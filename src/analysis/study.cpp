@@ -292,12 +292,21 @@ std::string read_file(const fs::path& p) {
   return ss.str();
 }
 
-// A point whose directory was stamped by this very point and holds its summary: reused.
+// A point whose directory was stamped by this very point and holds a summary with what the
+// study reads of it (results, branches, the plot spec and its table): reused. (A summary
+// without a plot key, edited or from an older release, was an internal error at the plots.)
 bool complete(const fs::path& dir, const std::string& command) {
   if (!fs::exists(dir / ".dfcont-run") || !fs::exists(dir / "summary.json")) return false;
   std::string stamp = read_file(dir / ".dfcont-run");
   while (!stamp.empty() && (stamp.back() == '\n' || stamp.back() == '\r')) stamp.pop_back();
-  return stamp == command;
+  if (stamp != command) return false;
+  const auto j = io::Json::Native::parse(read_file(dir / "summary.json"), nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("results") || !j.contains("branches") || !j.contains("plot"))
+    return false;
+  const auto& plot = j.at("plot");
+  for (const char* k : {"x", "y", "x_label", "y_label", "table"})
+    if (!plot.contains(k) || !plot.at(k).is_string()) return false;
+  return fs::exists(dir / plot.at("table").get<std::string>());
 }
 
 std::string stop_reasons(const core::BranchRecord& r) {
@@ -325,6 +334,10 @@ PointOutcome run_point(const Study& s, const StudyPoint& p, const std::string& o
     }
     std::vector<std::string> files;
     const core::BranchRecord r = point_record(s.analysis, s.base, p.sets, &files);
+    // The study owns its points' directories: one an edited study computed differently, or one
+    // left incomplete, is replaced (its stamp refused it before, and the point failed, exit 0).
+    std::error_code ec;
+    if (fs::exists(dir, ec)) fs::remove_all(dir, ec);
     const auto claim = io::claim_output_dir(dir.string(), command);
     const std::string line = o.command_line + " (point " + std::to_string(p.id) + ")";
     io::write_record(r, dir.string(),

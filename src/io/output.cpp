@@ -8,6 +8,7 @@
 #include <mutex>
 #include <set>
 #include <sys/file.h>
+#include <sys/statvfs.h>
 #include <cmath>
 #include <cstdlib>
 #include <fcntl.h>
@@ -140,6 +141,14 @@ bool png_off() {
   return env && std::string(env) == "0";
 }
 
+// Less than 1 MiB left where `path` goes (a PNG needs up to a few hundred kB).
+bool nearly_full(const std::string& path) {
+  struct statvfs st {};
+  const std::string dir = fs::path(path).parent_path().empty() ? "." : fs::path(path).parent_path().string();
+  if (::statvfs(dir.c_str(), &st) != 0) return false;
+  return static_cast<double>(st.f_bavail) * static_cast<double>(st.f_frsize) < 1048576.0;
+}
+
 // rsvg-convert (librsvg2-bin) renders svg to png; false when it is missing or fails.
 bool rsvg_convert(const std::string& svg, const std::string& png) {
   std::string a0 = "rsvg-convert", a1 = "-o", a2 = png, a3 = svg;
@@ -172,6 +181,9 @@ std::vector<std::pair<std::string, std::string>> with_pngs(const std::vector<std
     }
     std::error_code ec;
     fs::remove(tmp_name(png), ec);
+    // A full disk is a failed write, not a missing renderer: the set fails whole and the old
+    // PNG stays (it was deleted, exit 0, with rsvg-convert blamed).
+    if (!off && nearly_full(png)) throw Error(png + ": write failed while rendering it from its SVG (disk full?)");
     fs::remove(png, ec);
     if (!off && !warned) {
       std::cerr << "note: no PNG for " << path << " (rsvg-convert from librsvg2-bin not found or failed); SVG only\n";

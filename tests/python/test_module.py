@@ -303,3 +303,11 @@ def test_ctrl_c_stops_a_run_without_a_progress_callback():
         dfcont.Case(case("duffing_softening")).validate(points=40)
     timer.join()
     assert time.monotonic() - t0 < 5.0
+
+
+def test_wrong_argument_types_name_the_argument():
+    # Issue 42 (weak list): "Unable to cast Python instance to C++ type".
+    with pytest.raises(TypeError, match="y0 must be a list of numbers, not str"):
+        dfcont.Case(case("rayleigh")).simulate(y0="1,0")
+    with pytest.raises(TypeError, match="set must be a dict, a str or a list of str, not int"):
+        dfcont.Case(case("rayleigh"), set=3)
