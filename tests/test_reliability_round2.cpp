@@ -26,12 +26,7 @@ namespace fs = std::filesystem;
 
 namespace {
 std::string case_path(const std::string& name) { return std::string(DFCONT_SOURCE_DIR) + "/cases/" + name; }
-fs::path scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("dfcont_rel2_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+fs::path scratch(const std::string& name) { return test::scratch_dir("dfcont_rel2", name); }
 nlohmann::json read_json(const fs::path& p) {
   std::ifstream in(p);
   return nlohmann::json::parse(in);

@@ -111,6 +111,15 @@ template <class F>
   return ::testing::AssertionFailure() << "no dfcont::Error thrown";
 }
 
+// An empty scratch directory PREFIX_NAME_PID under the system's temporary directory.
+inline std::filesystem::path scratch_dir(const std::string& prefix, const std::string& name) {
+  namespace fs = std::filesystem;
+  const fs::path p = fs::temp_directory_path() / (prefix + "_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
 // Runs the dfcont binary with `args` (a shell command line); returns its exit status and, when
 // asked, what it printed on stderr. One file per process and call: ctest runs tests in parallel.
 inline int cli(const std::string& args, std::string* err = nullptr) {

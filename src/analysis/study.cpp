@@ -285,12 +285,8 @@ std::string point_stamp(const Study& s, const StudyPoint& p) {
   return c;
 }
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+// A point's stamp or summary (empty when missing), through the readers' one bounded file read.
+std::string read_file(const fs::path& p) { return io::read_file(p.string(), io::kMaxTableBytes, p.string()).value_or(""); }
 
 // A point whose directory was stamped by this very point and holds a summary with what the
 // study reads of it (results, branches, the plot spec and its table): reused. (A summary
