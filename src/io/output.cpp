@@ -221,6 +221,7 @@ void write_set(const std::vector<std::pair<std::string, std::string>>& given) {
     die_of(pending_signal.load());
   } catch (...) {
     remove_tmps();
+    if (const int sig = pending_signal.load(); sig != 0) die_of(sig);  // noted while this set failed
     throw;
   }
   rename_all(all);  // a few renames: the set is then whole; a signal noted meanwhile ends it after
